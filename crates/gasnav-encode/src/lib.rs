@@ -1,1 +1,31 @@
 #![doc = include_str!("../README.md")]
+//!
+//! # Contents
+//! - [`RangeImageEncoder`]: LiDAR points (velodyne frame) to the range image E (Eq. 3–5).
+//! - [`GuidanceEncoder`]: robot pose + local goal to the guidance image K (Eq. 6–8).
+//! - [`ConcentrationImageEncoder`]: ring concentration samples to an image (the "Raw Data" baseline).
+//! - [`FrameEncoder`]: E and K as one two-channel frame.
+//! - [`FrameStack`]: the last `history` frames in one `[frame][channel][row][column]` buffer.
+//! - [`fast_atan2`], [`wrap_angle_rad`]: angle helpers.
+//!
+//! All images are `L x M` `f32`, row-major `[row][column]`: row = elevation
+//! bin (LiDAR ring, 0 = lowest), column = azimuth bin (0 = `azimuth_min_rad`,
+//! counter-clockwise).
+
+mod angle;
+mod band;
+mod concentration;
+mod error;
+mod frame;
+mod guidance;
+mod range_image;
+mod stack;
+
+pub use angle::{FAST_ATAN2_MAX_ERROR_RAD, fast_atan2, wrap_angle_rad};
+pub use band::ColumnBand;
+pub use concentration::{ConcentrationImageConfig, ConcentrationImageEncoder};
+pub use error::{EncodeError, Result};
+pub use frame::FrameEncoder;
+pub use guidance::{GuidanceConfig, GuidanceEncoder, GuidanceInfo};
+pub use range_image::{Pixel, RangeImageConfig, RangeImageEncoder, RangeImageStats};
+pub use stack::FrameStack;

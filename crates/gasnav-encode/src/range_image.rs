@@ -1,0 +1,384 @@
+//! Range image E from a LiDAR point cloud (Eq. 3–5, Algorithm 1 lines 1–4).
+//!
+//! Each point `(x, y, z)` of the cloud, in the `velodyne` frame (REP-103:
+//! x forward, y left, z up), gets an azimuth `eta = atan2(y, x)` (Eq. 3)
+//! and an elevation `theta = atan2(z, sqrt(x^2 + y^2))`. The paper's Eq. 3
+//! writes the pitch as `atan2(z, x)`, which equals the elevation only
+//! straight ahead: at the sides (`x ~ 0`) it tends to +-pi/2 and behind the
+//! sensor (`x < 0`) to +-pi, so most of a 360 deg scan would leave the image
+//! (the tests show it). The true elevation puts each VLP-16 ring in one row.
+//!
+//! Binning follows Eq. 4–5: `h = floor((eta - eta_min) / d_eta)`,
+//! `v = floor((theta - theta_min) / d_theta)` with `d_eta = (eta_max -
+//! eta_min) / M`, `d_theta = (theta_max - theta_min) / L`. The image is
+//! stored row-major as `[row v][column h]`, `L x M` `f32` values: row 0 is the
+//! lowest elevation, column 0 starts at `eta_min` and columns grow
+//! counter-clockwise (seen from above). When `[eta_min, eta_max]` spans the
+//! whole circle the column index wraps, so a point at `eta = pi` lands in
+//! column 0 together with `eta = -pi` (the same direction).
+//!
+//! The value of a pixel is the range `d = ||(x, y, z)||` of the nearest point
+//! that falls in it (the paper's loop keeps the last one written; the nearest
+//! is order-independent and errs on the safe side). Pixels no point reached
+//! take the farthest range of the scan (paper, Sec. IV-B); if the scan has no
+//! usable point at all they take `max_range_m`. Non-finite points and points
+//! outside `(min_range_m, max_range_m]` are dropped. With `normalise` every
+//! value is divided by `max_range_m`, giving `[0, 1]`.
+
+use nalgebra::Point3;
+use serde::{Deserialize, Serialize};
+
+use crate::angle::fast_atan2;
+use crate::error::{EncodeError, Result, invalid};
+
+/// Layout and limits of the range image E.
+///
+/// `Default` is a VLP-16 at its native 0.2 deg azimuth resolution: 16 rows
+/// for the rings at -15..+15 deg (2 deg apart) with the elevation window
+/// -16..+16 deg so each ring centre falls mid-row, 1800 columns over
+/// (-pi, pi], 100 m range, no normalisation (the paper feeds raw ranges).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RangeImageConfig {
+    /// Rows L of the image: LiDAR rings (count).
+    pub rows: usize,
+    /// Columns M of the image: azimuth bins (count).
+    pub columns: usize,
+    /// Azimuth `eta_min` of the left edge of column 0, radians in [-pi, pi).
+    pub azimuth_min_rad: f64,
+    /// Azimuth `eta_max` of the right edge of the last column, radians in (-pi, pi].
+    pub azimuth_max_rad: f64,
+    /// Elevation `theta_min` of the bottom edge of row 0, radians in [-pi/2, pi/2).
+    pub elevation_min_rad: f64,
+    /// Elevation `theta_max` of the top edge of the last row, radians in (-pi/2, pi/2].
+    pub elevation_max_rad: f64,
+    /// Points at or nearer than this range are dropped, metres (>= 0).
+    pub min_range_m: f64,
+    /// Points beyond this range are dropped; the fill value of an empty scan
+    /// and the normalisation divisor, metres (> `min_range_m`).
+    pub max_range_m: f64,
+    /// Divide every pixel by `max_range_m` so the image lies in [0, 1].
+    pub normalise: bool,
+}
+
+impl Default for RangeImageConfig {
+    fn default() -> Self {
+        Self {
+            rows: 16,
+            columns: 1800,
+            azimuth_min_rad: -std::f64::consts::PI,
+            azimuth_max_rad: std::f64::consts::PI,
+            elevation_min_rad: (-16.0_f64).to_radians(),
+            elevation_max_rad: 16.0_f64.to_radians(),
+            min_range_m: 0.0,
+            max_range_m: 100.0,
+            normalise: false,
+        }
+    }
+}
+
+impl RangeImageConfig {
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`EncodeError::InvalidConfig`] naming the first bad field.
+    pub fn validate(&self) -> Result<()> {
+        use std::f64::consts::{FRAC_PI_2, PI};
+        if self.rows == 0 {
+            return Err(invalid("rows", self.rows, "must be at least 1"));
+        }
+        if self.columns == 0 {
+            return Err(invalid("columns", self.columns, "must be at least 1"));
+        }
+        if self
+            .rows
+            .checked_mul(self.columns)
+            .is_none_or(|n| n >= u32::MAX as usize)
+        {
+            return Err(invalid(
+                "columns",
+                self.columns,
+                "rows * columns must be below 2^32 - 1",
+            ));
+        }
+        let (a0, a1) = (self.azimuth_min_rad, self.azimuth_max_rad);
+        if !(-PI..PI).contains(&a0) {
+            return Err(invalid(
+                "azimuth_min_rad",
+                a0,
+                "must be finite and in [-pi, pi)",
+            ));
+        }
+        if !(a1.is_finite() && a1 > a0 && a1 <= PI) {
+            return Err(invalid(
+                "azimuth_max_rad",
+                a1,
+                "must be in (azimuth_min_rad, pi]",
+            ));
+        }
+        let (e0, e1) = (self.elevation_min_rad, self.elevation_max_rad);
+        if !(-FRAC_PI_2..FRAC_PI_2).contains(&e0) {
+            return Err(invalid(
+                "elevation_min_rad",
+                e0,
+                "must be finite and in [-pi/2, pi/2)",
+            ));
+        }
+        if !(e1.is_finite() && e1 > e0 && e1 <= FRAC_PI_2) {
+            return Err(invalid(
+                "elevation_max_rad",
+                e1,
+                "must be in (elevation_min_rad, pi/2]",
+            ));
+        }
+        if !(self.min_range_m.is_finite() && self.min_range_m >= 0.0) {
+            return Err(invalid(
+                "min_range_m",
+                self.min_range_m,
+                "must be finite and >= 0",
+            ));
+        }
+        if !(self.max_range_m.is_finite() && self.max_range_m > self.min_range_m) {
+            return Err(invalid(
+                "max_range_m",
+                self.max_range_m,
+                "must be finite and > min_range_m",
+            ));
+        }
+        Ok(())
+    }
+
+    /// Values in one image: `rows * columns`.
+    #[must_use]
+    pub const fn image_len(&self) -> usize {
+        self.rows * self.columns
+    }
+
+    /// `true` when the azimuth window covers the whole circle, so columns wrap around +-pi.
+    #[must_use]
+    pub fn azimuth_wraps(&self) -> bool {
+        (self.azimuth_max_rad - self.azimuth_min_rad - std::f64::consts::TAU).abs() < 1e-9
+    }
+
+    /// Azimuth bin width `d_eta` of Eq. 4, radians.
+    #[must_use]
+    pub fn azimuth_step_rad(&self) -> f64 {
+        (self.azimuth_max_rad - self.azimuth_min_rad) / self.columns as f64
+    }
+
+    /// Elevation bin width `d_theta` of Eq. 4, radians.
+    #[must_use]
+    pub fn elevation_step_rad(&self) -> f64 {
+        (self.elevation_max_rad - self.elevation_min_rad) / self.rows as f64
+    }
+}
+
+/// A pixel of an `L x M` image: `row` (elevation bin v) and `column` (azimuth bin h).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub struct Pixel {
+    /// Row v, 0 = lowest elevation.
+    pub row: usize,
+    /// Column h, 0 = `azimuth_min_rad`.
+    pub column: usize,
+}
+
+/// What one [`RangeImageEncoder::encode`] call saw.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RangeImageStats {
+    /// Points in the input cloud.
+    pub points_in: usize,
+    /// Points written to a pixel (finite, within range, inside the angular window).
+    pub points_used: usize,
+    /// Pixels that no point reached and were filled.
+    pub empty_pixels: usize,
+    /// Range given to the empty pixels, metres (before normalisation): the
+    /// farthest used point, or `max_range_m` when no point was used.
+    pub fill_range_m: f32,
+}
+
+/// Encodes point clouds into range images; holds only precomputed constants,
+/// so encoding allocates nothing.
+#[derive(Debug, Clone)]
+pub struct RangeImageEncoder {
+    config: RangeImageConfig,
+    wraps: bool,
+    azimuth_min: f32,
+    columns_per_rad: f32,
+    elevation_min: f32,
+    rows_per_rad: f32,
+    min_range: f32,
+    max_range: f32,
+}
+
+/// Points binned per batch: small enough for the stack, big enough to vectorise.
+const BATCH: usize = 64;
+/// Marks a dropped point in a batch.
+const DROPPED: u32 = u32::MAX;
+
+impl RangeImageEncoder {
+    /// Builds an encoder for a validated `config`.
+    ///
+    /// # Errors
+    /// [`EncodeError::InvalidConfig`] from [`RangeImageConfig::validate`].
+    pub fn new(config: RangeImageConfig) -> Result<Self> {
+        config.validate()?;
+        Ok(Self {
+            wraps: config.azimuth_wraps(),
+            azimuth_min: config.azimuth_min_rad as f32,
+            columns_per_rad: (1.0 / config.azimuth_step_rad()) as f32,
+            elevation_min: config.elevation_min_rad as f32,
+            rows_per_rad: (1.0 / config.elevation_step_rad()) as f32,
+            min_range: config.min_range_m as f32,
+            max_range: config.max_range_m as f32,
+            config,
+        })
+    }
+
+    /// The configuration this encoder was built from.
+    #[must_use]
+    pub fn config(&self) -> &RangeImageConfig {
+        &self.config
+    }
+
+    /// Values in one image (`rows * columns`).
+    #[must_use]
+    pub fn image_len(&self) -> usize {
+        self.config.image_len()
+    }
+
+    /// The pixel a point falls in, or `None` if it is dropped (non-finite,
+    /// out of range, or outside the angular window). Uses exactly the
+    /// arithmetic of [`encode`](Self::encode).
+    #[must_use]
+    pub fn pixel_of(&self, point: &Point3<f32>) -> Option<Pixel> {
+        let (index, _) = self.bin(point.x, point.y, point.z);
+        (index != DROPPED).then(|| Pixel {
+            row: index as usize / self.config.columns,
+            column: index as usize % self.config.columns,
+        })
+    }
+
+    /// Flat index `row * columns + column` (or [`DROPPED`]) and range of one point.
+    #[inline(always)]
+    fn bin(&self, x: f32, y: f32, z: f32) -> (u32, f32) {
+        if self.wraps {
+            self.bin_with::<true>(x, y, z)
+        } else {
+            self.bin_with::<false>(x, y, z)
+        }
+    }
+
+    /// [`bin`](Self::bin) with the wrap decision hoisted out of the loop;
+    /// branch-free so the batch loop vectorises.
+    #[inline(always)]
+    fn bin_with<const WRAPS: bool>(&self, x: f32, y: f32, z: f32) -> (u32, f32) {
+        let columns = self.config.columns as i32;
+        let rows = self.config.rows as i32;
+        let planar_sq = x * x + y * y;
+        let planar = planar_sq.sqrt();
+        let range = (planar_sq + z * z).sqrt();
+        let azimuth = fast_atan2(y, x);
+        let elevation = fast_atan2(z, planar);
+        // Eq. 5. Truncation of a shifted positive value is floor; it avoids
+        // a libm call on baseline x86-64 and keeps the loop vectorisable.
+        let h_shifted = (azimuth - self.azimuth_min) * self.columns_per_rad + columns as f32;
+        let mut h = h_shifted as i32 - columns;
+        let v = ((elevation - self.elevation_min) * self.rows_per_rad + rows as f32) as i32 - rows;
+        if WRAPS {
+            // The window is the whole circle: -pi and pi are one direction, and
+            // the approximate atan2 may step a hair outside [-pi, pi].
+            h = if h >= columns { h - columns } else { h };
+            h = if h < 0 { h + columns } else { h };
+        }
+        // NaN and +inf ranges fail the range comparisons, so no separate finiteness test.
+        let keep = (range > self.min_range)
+            & (range <= self.max_range)
+            & (h >= 0)
+            & (h < columns)
+            & (v >= 0)
+            & (v < rows);
+        let index = if keep {
+            (v * columns + h) as u32
+        } else {
+            DROPPED
+        };
+        (index, range)
+    }
+
+    /// Bins one batch of points into `indices` and `ranges`.
+    #[inline(always)]
+    fn bin_batch<const WRAPS: bool>(
+        &self,
+        chunk: &[Point3<f32>],
+        indices: &mut [u32; BATCH],
+        ranges: &mut [f32; BATCH],
+    ) {
+        let mut xs = [f32::NAN; BATCH];
+        let mut ys = [f32::NAN; BATCH];
+        let mut zs = [f32::NAN; BATCH];
+        for (k, p) in chunk.iter().take(BATCH).enumerate() {
+            xs[k] = p.x;
+            ys[k] = p.y;
+            zs[k] = p.z;
+        }
+        for k in 0..BATCH {
+            (indices[k], ranges[k]) = self.bin_with::<WRAPS>(xs[k], ys[k], zs[k]);
+        }
+    }
+
+    /// Encodes `points` (velodyne frame, metres) into `image` (`rows * columns`
+    /// values, `[row][column]`), overwriting all of it.
+    ///
+    /// # Errors
+    /// [`EncodeError::BufferLength`] if `image` has the wrong length.
+    pub fn encode(&self, points: &[Point3<f32>], image: &mut [f32]) -> Result<RangeImageStats> {
+        if image.len() != self.image_len() {
+            return Err(EncodeError::BufferLength {
+                what: "range image",
+                expected: self.image_len(),
+                actual: image.len(),
+            });
+        }
+        image.fill(f32::INFINITY);
+        let mut farthest = f32::NEG_INFINITY;
+        let mut used = 0_usize;
+        let mut indices = [DROPPED; BATCH];
+        let mut ranges = [0.0_f32; BATCH];
+        for chunk in points.chunks(BATCH) {
+            if self.wraps {
+                self.bin_batch::<true>(chunk, &mut indices, &mut ranges);
+            } else {
+                self.bin_batch::<false>(chunk, &mut indices, &mut ranges);
+            }
+            for (&index, &range) in indices.iter().zip(ranges.iter()).take(chunk.len()) {
+                if let Some(pixel) = image.get_mut(index as usize) {
+                    if range < *pixel {
+                        *pixel = range;
+                    }
+                    farthest = farthest.max(range);
+                    used += 1;
+                }
+            }
+        }
+        let fill = if used > 0 { farthest } else { self.max_range };
+        let mut empty = 0_usize;
+        for pixel in image.iter_mut() {
+            if *pixel == f32::INFINITY {
+                *pixel = fill;
+                empty += 1;
+            }
+        }
+        if self.config.normalise {
+            let scale = 1.0 / self.max_range;
+            for pixel in image.iter_mut() {
+                *pixel *= scale;
+            }
+        }
+        Ok(RangeImageStats {
+            points_in: points.len(),
+            points_used: used,
+            empty_pixels: empty,
+            fill_range_m: fill,
+        })
+    }
+}
