@@ -117,7 +117,19 @@ mod tests {
             truncated: false,
         };
         assert!(!base.done());
-        assert!(StepOutcome { terminated: true, ..base }.done());
-        assert!(StepOutcome { truncated: true, ..base }.done());
+        assert!(
+            StepOutcome {
+                terminated: true,
+                ..base
+            }
+            .done()
+        );
+        assert!(
+            StepOutcome {
+                truncated: true,
+                ..base
+            }
+            .done()
+        );
     }
 }

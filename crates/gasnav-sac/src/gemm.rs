@@ -1,0 +1,181 @@
+//! Thin row-major wrapper over faer's matrix multiply.
+//!
+//! All our tensors are row-major `f32` slices. `gemm` computes
+//! `C (m x n) [+]= op(A) (m x k) * op(B) (k x n)` where `op(A)` is `A` stored
+//! `m x k` (or its transpose stored `k x m` when `ta`), likewise for `B`.
+
+use faer::{Accum, MatMut, MatRef, Par};
+
+/// Row-major operand: data, whether it is stored transposed, and its row stride.
+#[derive(Clone, Copy)]
+pub(crate) struct Op<'a> {
+    pub(crate) data: &'a [f32],
+    pub(crate) transposed: bool,
+    /// Distance between consecutive stored rows (0 = dense).
+    pub(crate) stride: usize,
+}
+
+impl<'a> Op<'a> {
+    pub(crate) fn n(data: &'a [f32]) -> Self {
+        Self {
+            data,
+            transposed: false,
+            stride: 0,
+        }
+    }
+    pub(crate) fn t(data: &'a [f32]) -> Self {
+        Self {
+            data,
+            transposed: true,
+            stride: 0,
+        }
+    }
+    pub(crate) fn strided(data: &'a [f32], stride: usize) -> Self {
+        Self {
+            data,
+            transposed: false,
+            stride,
+        }
+    }
+
+    /// View as the logical `rows x cols` matrix.
+    fn view(&self, rows: usize, cols: usize) -> MatRef<'a, f32> {
+        let (sr, sc) = if self.transposed {
+            (cols, rows)
+        } else {
+            (rows, cols)
+        };
+        let stride = if self.stride == 0 { sc } else { self.stride };
+        let needed = if sr == 0 { 0 } else { (sr - 1) * stride + sc };
+        // faer 0.24.4's `from_row_major_slice_with_stride` builds a column-major
+        // view; a row-major matrix is the transpose of a column-major one.
+        let m = MatRef::from_column_major_slice_with_stride(&self.data[..needed], sc, sr, stride)
+            .transpose();
+        if self.transposed { m.transpose() } else { m }
+    }
+}
+
+/// Sizes below this many multiply-adds run sequentially even when threads are allowed.
+const PAR_THRESHOLD_MACS: usize = 1 << 22;
+
+/// `c (m x n, row stride ldc or n) = [c +] alpha * op(a) op(b)`.
+#[expect(clippy::too_many_arguments, reason = "BLAS-style signature")]
+pub(crate) fn gemm(
+    c: &mut [f32],
+    ldc: usize,
+    accumulate: bool,
+    a: Op<'_>,
+    b: Op<'_>,
+    m: usize,
+    k: usize,
+    n: usize,
+    threads: usize,
+) {
+    if m == 0 || n == 0 {
+        return;
+    }
+    let ldc = if ldc == 0 { n } else { ldc };
+    let needed = (m - 1) * ldc + n;
+    let dst = MatMut::from_column_major_slice_with_stride_mut(&mut c[..needed], n, m, ldc)
+        .transpose_mut();
+    if k == 0 {
+        if !accumulate {
+            let mut dst = dst;
+            dst.fill(0.0);
+        }
+        return;
+    }
+    let par = if threads > 1 && m * n * k >= PAR_THRESHOLD_MACS {
+        Par::rayon(threads)
+    } else {
+        Par::Seq
+    };
+    let acc = if accumulate {
+        Accum::Add
+    } else {
+        Accum::Replace
+    };
+    faer::linalg::matmul::matmul(dst, acc, a.view(m, k), b.view(k, n), 1.0f32, par);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn naive(a: &[f32], b: &[f32], m: usize, k: usize, n: usize) -> Vec<f32> {
+        let mut c = vec![0.0; m * n];
+        for i in 0..m {
+            for j in 0..n {
+                for p in 0..k {
+                    c[i * n + j] += a[i * k + p] * b[p * n + j];
+                }
+            }
+        }
+        c
+    }
+
+    fn transpose(x: &[f32], r: usize, c: usize) -> Vec<f32> {
+        let mut t = vec![0.0; r * c];
+        for i in 0..r {
+            for j in 0..c {
+                t[j * r + i] = x[i * c + j];
+            }
+        }
+        t
+    }
+
+    #[test]
+    fn all_transpose_combinations_match_naive() {
+        let (m, k, n) = (5, 7, 3);
+        let a: Vec<f32> = (0..m * k).map(|i| (i as f32 * 0.37).sin()).collect();
+        let b: Vec<f32> = (0..k * n).map(|i| (i as f32 * 0.11).cos()).collect();
+        let want = naive(&a, &b, m, k, n);
+        let at = transpose(&a, m, k);
+        let bt = transpose(&b, k, n);
+        for (oa, ob) in [
+            (Op::n(&a), Op::n(&b)),
+            (Op::t(&at), Op::n(&b)),
+            (Op::n(&a), Op::t(&bt)),
+            (Op::t(&at), Op::t(&bt)),
+        ] {
+            let mut c = vec![1.0; m * n];
+            gemm(&mut c, 0, false, oa, ob, m, k, n, 1);
+            for (x, y) in c.iter().zip(&want) {
+                assert!((x - y).abs() < 1e-5);
+            }
+            gemm(&mut c, 0, true, oa, ob, m, k, n, 1);
+            for (x, y) in c.iter().zip(&want) {
+                assert!((x - 2.0 * y).abs() < 1e-5);
+            }
+        }
+    }
+
+    #[test]
+    fn strided_operands() {
+        // A is rows 0,2,4 of a 6x4 matrix viewed with stride 8.
+        let big: Vec<f32> = (0..24).map(|i| i as f32).collect();
+        let a: Vec<f32> = [0usize, 2, 4]
+            .iter()
+            .flat_map(|&r| big[r * 4..r * 4 + 4].to_vec())
+            .collect();
+        let b: Vec<f32> = (0..8).map(|i| i as f32 * 0.5).collect();
+        let want = naive(&a, &b, 3, 4, 2);
+        let mut c = vec![0.0; 3 * 5];
+        gemm(
+            &mut c,
+            5,
+            false,
+            Op::strided(&big, 8),
+            Op::n(&b),
+            3,
+            4,
+            2,
+            1,
+        );
+        for i in 0..3 {
+            for j in 0..2 {
+                assert!((c[i * 5 + j] - want[i * 2 + j]).abs() < 1e-4);
+            }
+        }
+    }
+}

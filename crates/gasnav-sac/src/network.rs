@@ -1,0 +1,399 @@
+//! A recurrent image-sequence network: per-frame CNN -> LSTM over the frames -> MLP head.
+//!
+//! Input `[batch, T, c, h, w]` (T = [`ObservationSpec::history`], frame 0 the
+//! oldest). All `batch * T` frames go through the CNN as one GEMM batch; the
+//! LSTM (zero initial state) runs over the T feature vectors of each sample
+//! and its last hidden state (optionally ReLU'd) feeds the head.
+
+use crate::activation::{relu_backward_inplace, relu_inplace};
+use crate::cnn::{Cnn, Residual};
+use crate::conv::ConvSpec;
+use crate::environment::ObservationSpec;
+use crate::error::{Result, SacError, check_len, invalid};
+use crate::lstm::Lstm;
+use crate::mlp::Mlp;
+use crate::param::Param;
+use rand::Rng;
+
+/// Architecture shared by the actor and the critics (their output sizes differ).
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NetworkConfig {
+    /// Main-path convolutions, each followed by ReLU; empty = frames are fed to the LSTM as they are.
+    pub convs: Vec<ConvSpec>,
+    /// Shortcut added to the last convolution's output.
+    pub residual: Residual,
+    /// LSTM hidden units (the paper: 1024).
+    pub lstm_hidden: usize,
+    /// Apply ReLU to the LSTM output (the paper: "1024 units with ReLU activation").
+    pub lstm_output_relu: bool,
+    /// Hidden widths of the MLP heads (the paper: `[512, 256]`).
+    pub head_hidden: Vec<usize>,
+}
+
+impl Default for NetworkConfig {
+    /// The default preset: the DESIGN.md reference CNN with an LSTM of 128
+    /// units and `[256, 128]` heads, sized for training on 2 CPU cores.
+    fn default() -> Self {
+        let mut c = Self::reference(128);
+        c.head_hidden = vec![256, 128];
+        c
+    }
+}
+
+impl NetworkConfig {
+    /// The paper's network (Table I, Sec. V-A): conv0 3x3/3x3 -> 16, conv1
+    /// 3x3/3x3 -> 32, and "Cov 2" (16x9, stride 3x9) -> 32 as a projection
+    /// shortcut from the input (the only reading under which Table I fits a
+    /// 16-row image: both paths give 32 x 1 x M/9 for M divisible by 9),
+    /// LSTM 1024 with ReLU, heads 512-256.
+    #[must_use]
+    pub fn paper() -> Self {
+        let conv = |o, k: [usize; 2], s: [usize; 2]| ConvSpec {
+            out_channels: o,
+            kernel: k,
+            stride: s,
+            padding: [0, 0],
+        };
+        Self {
+            convs: vec![conv(16, [3, 3], [3, 3]), conv(32, [3, 3], [3, 3])],
+            residual: Residual::Projection(conv(32, [16, 9], [3, 9])),
+            lstm_hidden: 1024,
+            lstm_output_relu: true,
+            head_hidden: vec![512, 256],
+        }
+    }
+
+    /// The DESIGN.md benchmark network (for a 2x16x180 frame): conv 3x3
+    /// stride 3 pad (1, 0) -> 16; conv 3x3 stride 2 pad 1 -> 32; conv 3x3
+    /// stride 1 pad 1 -> 32 plus the identity residual from the second conv;
+    /// LSTM `lstm_hidden`; heads 512-256.
+    #[must_use]
+    pub fn reference(lstm_hidden: usize) -> Self {
+        let conv = |o, s: [usize; 2], p: [usize; 2]| ConvSpec {
+            out_channels: o,
+            kernel: [3, 3],
+            stride: s,
+            padding: p,
+        };
+        Self {
+            convs: vec![
+                conv(16, [3, 3], [1, 0]),
+                conv(32, [2, 2], [1, 1]),
+                conv(32, [1, 1], [1, 1]),
+            ],
+            residual: Residual::Identity { from: 1 },
+            lstm_hidden,
+            lstm_output_relu: false,
+            head_hidden: vec![512, 256],
+        }
+    }
+
+    /// A small preset for flat observations or tests: no CNN, the given LSTM and heads.
+    #[must_use]
+    pub fn flat(lstm_hidden: usize, head_hidden: Vec<usize>) -> Self {
+        Self {
+            convs: Vec::new(),
+            residual: Residual::None,
+            lstm_hidden,
+            lstm_output_relu: false,
+            head_hidden,
+        }
+    }
+
+    /// Checks sizes; shape compatibility with a frame is checked by [`Network::new`].
+    ///
+    /// # Errors
+    /// [`SacError::InvalidConfig`] on a zero width.
+    pub fn validate(&self) -> Result<()> {
+        if self.lstm_hidden == 0 {
+            return Err(invalid("network.lstm_hidden", "must be >= 1"));
+        }
+        if self.head_hidden.contains(&0) {
+            return Err(invalid("network.head_hidden", "widths must be >= 1"));
+        }
+        if self.convs.iter().any(|c| c.out_channels == 0) {
+            return Err(invalid("network.convs", "out_channels must be >= 1"));
+        }
+        Ok(())
+    }
+}
+
+/// CNN + LSTM + MLP with hand-written backward pass and reusable workspaces.
+///
+/// Parameters are named PyTorch-style under a prefix, e.g.
+/// `actor.conv0.weight` `[16, 2, 3, 3]`, `actor.lstm.weight_ih_l0`,
+/// `actor.fc2.bias`.
+#[derive(Debug, Clone)]
+pub struct Network {
+    spec: ObservationSpec,
+    outputs: usize,
+    pub(crate) params: Vec<Param>,
+    pub(crate) cnn: Cnn,
+    pub(crate) lstm: Lstm,
+    lstm_relu: bool,
+    pub(crate) head: Mlp,
+    /// `[batch, H]` LSTM output (after the optional ReLU).
+    pub(crate) hidden: Vec<f32>,
+    d_feat: Vec<f32>,
+    batch: usize,
+    threads: usize,
+}
+
+impl Network {
+    /// Builds a network for frames of `spec` with `outputs` outputs, parameters
+    /// named `{prefix}.…` and initialised from `rng` (PyTorch's default init).
+    ///
+    /// # Errors
+    /// [`SacError::InvalidConfig`] / [`SacError::InvalidShape`] when the config
+    /// does not fit the frame shape.
+    pub fn new(
+        config: &NetworkConfig,
+        spec: ObservationSpec,
+        outputs: usize,
+        prefix: &str,
+        rng: &mut impl Rng,
+    ) -> Result<Self> {
+        config.validate()?;
+        if spec.frame_len() == 0 || spec.history == 0 {
+            return Err(invalid("spec", "frame and history must be non-empty"));
+        }
+        if outputs == 0 {
+            return Err(invalid("outputs", "must be >= 1"));
+        }
+        let p = if prefix.is_empty() {
+            String::new()
+        } else {
+            format!("{prefix}.")
+        };
+        let mut params = Vec::new();
+        let cnn = Cnn::new(
+            &mut params,
+            &p,
+            (spec.channels, spec.height, spec.width),
+            &config.convs,
+            &config.residual,
+            rng,
+        )?;
+        let lstm = Lstm::new(
+            &mut params,
+            &format!("{p}lstm"),
+            cnn.out_len,
+            config.lstm_hidden,
+            rng,
+        );
+        let head = Mlp::new(
+            &mut params,
+            &p,
+            config.lstm_hidden,
+            &config.head_hidden,
+            outputs,
+            rng,
+        );
+        Ok(Self {
+            spec,
+            outputs,
+            params,
+            cnn,
+            lstm,
+            lstm_relu: config.lstm_output_relu,
+            head,
+            hidden: Vec::new(),
+            d_feat: Vec::new(),
+            batch: 0,
+            threads: 1,
+        })
+    }
+
+    /// Frame shape and history this network reads.
+    #[must_use]
+    pub fn spec(&self) -> ObservationSpec {
+        self.spec
+    }
+
+    /// Number of outputs per sample.
+    #[must_use]
+    pub fn outputs(&self) -> usize {
+        self.outputs
+    }
+
+    /// Length of the per-frame CNN feature vector (the LSTM input).
+    #[must_use]
+    pub fn feature_len(&self) -> usize {
+        self.cnn.out_len
+    }
+
+    /// All parameter tensors in a fixed order.
+    #[must_use]
+    pub fn params(&self) -> &[Param] {
+        &self.params
+    }
+
+    /// Mutable access to the parameter tensors (values only change, never shapes).
+    pub fn params_mut(&mut self) -> &mut [Param] {
+        &mut self.params
+    }
+
+    /// Total number of scalar parameters.
+    #[must_use]
+    pub fn num_params(&self) -> usize {
+        self.params.iter().map(Param::len).sum()
+    }
+
+    /// Threads the GEMMs of this network may use (1 = sequential, deterministic).
+    pub fn set_threads(&mut self, threads: usize) {
+        self.threads = threads.max(1);
+    }
+
+    /// Multiply-adds of one forward pass for one sample.
+    #[must_use]
+    pub fn macs_per_sample(&self) -> usize {
+        let t = self.spec.history;
+        let h = self.lstm.hid;
+        t * (self.cnn.macs() + 4 * h * self.lstm.inp) + (t - 1) * 4 * h * h + self.head.macs()
+    }
+
+    /// Forward pass on `batch` observations `[batch, history, c, h, w]`;
+    /// returns `[batch, outputs]`. Caches what [`Network::backward`] needs.
+    ///
+    /// # Errors
+    /// [`SacError::LengthMismatch`] if `obs` is not `batch * observation_len` long.
+    pub fn forward(&mut self, obs: &[f32], batch: usize) -> Result<&[f32]> {
+        check_len(
+            "observations",
+            batch * self.spec.observation_len(),
+            obs.len(),
+        )?;
+        if batch == 0 {
+            return Ok(&[]);
+        }
+        Ok(self.forward_unchecked(obs, batch))
+    }
+
+    pub(crate) fn forward_unchecked(&mut self, obs: &[f32], batch: usize) -> &[f32] {
+        let t = self.spec.history;
+        let threads = self.threads;
+        self.batch = batch;
+        self.cnn.forward(&self.params, obs, batch * t, threads);
+        let hd = self.lstm.hid;
+        if self.hidden.len() < batch * hd {
+            self.hidden.resize(batch * hd, 0.0);
+        }
+        self.lstm.forward(
+            &self.params,
+            &self.cnn.out,
+            batch,
+            t,
+            &mut self.hidden,
+            threads,
+        );
+        self.finish_head(batch)
+    }
+
+    /// Applies the optional ReLU to `self.hidden` and runs the head.
+    pub(crate) fn finish_head(&mut self, batch: usize) -> &[f32] {
+        let hd = self.lstm.hid;
+        if self.lstm_relu {
+            relu_inplace(&mut self.hidden[..batch * hd]);
+        }
+        self.head.forward(
+            &self.params,
+            &self.hidden[..batch * hd],
+            batch,
+            self.threads,
+        )
+    }
+
+    /// Backward pass of the latest [`Network::forward`] given `d_out = dL/d output`
+    /// (`[batch, outputs]`); overwrites every parameter's gradient.
+    ///
+    /// # Errors
+    /// [`SacError::LengthMismatch`] if `d_out` does not match the latest forward.
+    pub fn backward(&mut self, d_out: &[f32]) -> Result<()> {
+        check_len("output gradient", self.batch * self.outputs, d_out.len())?;
+        if self.batch == 0 {
+            return Ok(());
+        }
+        self.backward_unchecked(d_out);
+        Ok(())
+    }
+
+    pub(crate) fn backward_unchecked(&mut self, d_out: &[f32]) {
+        let (batch, t, threads) = (self.batch, self.spec.history, self.threads);
+        let hd = self.lstm.hid;
+        let need_dx = !self.cnn_is_identity();
+        self.head.backward(
+            &mut self.params,
+            &self.hidden[..batch * hd],
+            d_out,
+            batch,
+            threads,
+        );
+        let dh = &mut self.head.d_input[..batch * hd];
+        if self.lstm_relu {
+            relu_backward_inplace(dh, &self.hidden[..batch * hd]);
+        }
+        let flen = self.cnn.out_len;
+        if need_dx && self.d_feat.len() < batch * t * flen {
+            self.d_feat.resize(batch * t * flen, 0.0);
+        }
+        let dx = if need_dx {
+            Some(&mut self.d_feat[..batch * t * flen])
+        } else {
+            None
+        };
+        self.lstm
+            .backward(&mut self.params, &self.cnn.out, dh, dx, threads);
+        if need_dx {
+            self.cnn
+                .backward(&mut self.params, &self.d_feat, batch * t, threads);
+        }
+    }
+
+    fn cnn_is_identity(&self) -> bool {
+        self.cnn.macs() == 0
+    }
+
+    /// Sets every gradient to zero.
+    pub fn zero_grad(&mut self) {
+        for p in &mut self.params {
+            p.grad.fill(0.0);
+        }
+    }
+
+    /// `self = tau * other + (1 - tau) * self` for every parameter (Polyak averaging).
+    ///
+    /// # Errors
+    /// [`SacError::InvalidShape`] if the two networks differ in architecture.
+    pub fn soft_update_from(&mut self, other: &Network, tau: f32) -> Result<()> {
+        if self.params.len() != other.params.len()
+            || self
+                .params
+                .iter()
+                .zip(&other.params)
+                .any(|(a, b)| a.shape != b.shape)
+        {
+            return Err(SacError::InvalidShape(
+                "soft update between different architectures".into(),
+            ));
+        }
+        for (a, b) in self.params.iter_mut().zip(&other.params) {
+            for (x, y) in a.value.iter_mut().zip(&b.value) {
+                *x += tau * (y - *x);
+            }
+        }
+        Ok(())
+    }
+
+    /// Copies every parameter value from `other` (hard target update).
+    ///
+    /// # Errors
+    /// [`SacError::InvalidShape`] if the two networks differ in architecture.
+    pub fn copy_from(&mut self, other: &Network) -> Result<()> {
+        self.soft_update_from(other, 1.0)?;
+        for (a, b) in self.params.iter_mut().zip(&other.params) {
+            a.value.copy_from_slice(&b.value);
+        }
+        Ok(())
+    }
+}
