@@ -1,1 +1,39 @@
 #![doc = include_str!("../README.md")]
+
+mod config;
+mod env;
+mod episode_csv;
+mod error;
+mod evaluate;
+mod info;
+mod metrics;
+mod policy;
+mod preset;
+mod sac_policy;
+pub mod seeds;
+mod table;
+mod tradition;
+mod vec_env;
+mod vfh;
+
+pub use config::{
+    EpisodeConfig, GridModelConfig, GuidanceMode, ImageConfig, PlumeModelConfig, TaskConfig,
+    TaskGuidanceConfig,
+};
+pub use env::{GasSearchEnv, SeedRole};
+pub use episode_csv::{EPISODE_CSV_HEADER, episodes_from_csv, episodes_to_csv, write_episodes_csv};
+pub use error::{Result, TaskError};
+pub use evaluate::{Evaluation, EvaluationConfig, evaluate, run_episode};
+pub use info::{RingReading, StepInfo};
+pub use metrics::{EpisodeOutcome, EpisodeSummary, MeanStd, Metrics, SeedMetrics};
+pub use policy::{GreedyPolicy, Policy, PolicyInput, RandomPolicy};
+pub use preset::{
+    PAPER_NAVIGATION, PAPER_OURS, PAPER_TRADITION, PRESETS, PaperCell, Preset, TableMode,
+    preset_config,
+};
+pub use sac_policy::SacPolicy;
+pub use seeds::{evaluation_seed, is_evaluation_seed, training_seed};
+pub use table::{RowLabel, table_ii, table_iii};
+pub use tradition::TraditionPolicy;
+pub use vec_env::VecEnv;
+pub use vfh::{Vfh, VfhConfig, VfhDecision};

@@ -1,0 +1,394 @@
+//! The task configuration: everything one gas-source-search episode is made of.
+//!
+//! [`TaskConfig`] gathers the leaf crates' own configurations (scene, world, LiDAR, plume,
+//! sensor ring, expert, encoders, reward) with the episode rules. It is TOML-loadable; every
+//! table may be left out and then takes its `Default`, which is the paper's value:
+//!
+//! ```toml
+//! name = "sr-4x4-30"
+//! [scene]
+//! kind = "Random"
+//! obstacle_count = 30
+//! [guidance]
+//! mode = "expert"
+//! [guidance.expert]
+//! kind = "gfoa"
+//! [plume]
+//! model = "gaussian"
+//! sigma_m = 2.0
+//! ```
+
+use crate::error::{Result, TaskError};
+use crate::vfh::VfhConfig;
+use gasnav_encode::{ConcentrationImageConfig, GuidanceConfig, RangeImageConfig};
+use gasnav_expert::ExpertConfig;
+use gasnav_plume::{
+    FilamentConfig, GaussianSourceConfig, GridPlumeConfig, SensorRingConfig, WindPlumeConfig,
+};
+use gasnav_reward::RewardConfig;
+use gasnav_sim::{LidarConfig, SceneConfig, WorldConfig};
+use serde::{Deserialize, Serialize};
+
+/// Where the local goal comes from, and what the second image channel shows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GuidanceMode {
+    /// The expert in [`TaskGuidanceConfig::expert`] proposes local goals from the gas readings
+    /// (GFOA: the paper's method; `oracle`: the true source, the paper's training phase 1);
+    /// channel 2 is the guidance image K.
+    Expert,
+    /// Table II, navigation only: the goal is the source position, given; no gas is simulated
+    /// (all concentrations read 0); channel 2 is K.
+    NavigationOnly,
+    /// The paper's "Method of Raw Data": no expert; channel 2 is the raw-concentration image of
+    /// the ring samples. The reward still needs a goal: it is the true source (privileged
+    /// information in the training signal only; the policy never sees it).
+    RawData,
+}
+
+/// Guidance: the mode and the expert it uses.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TaskGuidanceConfig {
+    /// Where goals come from.
+    pub mode: GuidanceMode,
+    /// The expert of [`GuidanceMode::Expert`] (ignored by the other modes).
+    pub expert: ExpertConfig,
+    /// Ask the expert for a new goal after this many control steps on one goal (count), even
+    /// if it was not reached; `None` uses the expert's own hint
+    /// (`Expert::max_steps_per_goal`), and without a hint only reaching the goal triggers one.
+    pub max_steps_per_goal: Option<u32>,
+    /// The goal counts as reached within this distance of the robot centre, m (the paper's L_g).
+    pub goal_reached_m: f64,
+    /// Clamp goals into the room shrunk by this margin, m (keeps goals off the walls).
+    pub wall_margin_m: f64,
+}
+
+impl Default for TaskGuidanceConfig {
+    fn default() -> Self {
+        Self {
+            mode: GuidanceMode::Expert,
+            expert: ExpertConfig::default(),
+            max_steps_per_goal: None,
+            goal_reached_m: 0.2,
+            wall_margin_m: 0.15,
+        }
+    }
+}
+
+/// The gas field of an episode; the source sits at the scene's source position, at the
+/// sensors' height.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "snake_case")]
+pub enum PlumeModelConfig {
+    /// Isotropic Gaussian source (the paper's Table III field).
+    Gaussian(GaussianSourceConfig),
+    /// Gaussian plume with wind.
+    WindPlume(WindPlumeConfig),
+    /// Filament model (time-varying, seeded per episode).
+    Filament(FilamentConfig),
+    /// Obstacle-aware steady advection–diffusion on a grid over the room (factored per episode).
+    Grid(GridModelConfig),
+}
+
+impl Default for PlumeModelConfig {
+    fn default() -> Self {
+        Self::Gaussian(GaussianSourceConfig::default())
+    }
+}
+
+/// The grid plume model and its discretisation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GridModelConfig {
+    /// Cell side of the solver grid, m.
+    pub cell_size_m: f64,
+    /// Solver parameters (emission, diffusivity, decay, wind, boundary).
+    pub solver: GridPlumeConfig,
+}
+
+impl Default for GridModelConfig {
+    fn default() -> Self {
+        Self {
+            cell_size_m: 0.05,
+            solver: GridPlumeConfig::default(),
+        }
+    }
+}
+
+/// The images the policy sees (Algorithm 1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ImageConfig {
+    /// Range image E: rows L, columns M, angular ranges, normalisation.
+    pub range: RangeImageConfig,
+    /// Guidance image K (band half-width H_d, normalisation distance).
+    pub guidance: GuidanceConfig,
+    /// Raw-concentration image of [`GuidanceMode::RawData`].
+    pub concentration: ConcentrationImageConfig,
+    /// Frames a policy reads per decision (count; the paper: 3).
+    pub history: usize,
+}
+
+impl Default for ImageConfig {
+    fn default() -> Self {
+        Self {
+            range: RangeImageConfig {
+                // M = 180 (2° columns, the DESIGN.md reference network); ranges normalised by
+                // 12 m (more than the 8 x 8 m room's diagonal) so E lies in [0, 1].
+                columns: 180,
+                max_range_m: 12.0,
+                normalise: true,
+                ..RangeImageConfig::default()
+            },
+            guidance: GuidanceConfig::default(),
+            concentration: ConcentrationImageConfig::default(),
+            history: 3,
+        }
+    }
+}
+
+/// Episode rules.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EpisodeConfig {
+    /// Step limit; reaching it truncates the episode (count; the paper: 200).
+    pub max_steps: u32,
+    /// Success when the robot centre is within this distance of the source, m (L_g = 0.2).
+    pub success_radius_m: f64,
+}
+
+impl Default for EpisodeConfig {
+    fn default() -> Self {
+        Self {
+            max_steps: 200,
+            success_radius_m: 0.2,
+        }
+    }
+}
+
+/// Everything that defines the task. `Default` is the paper's training scene S_r 4 x 4 m / 20
+/// boxes with GFOA guidance on the isotropic Gaussian field.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TaskConfig {
+    /// Name for logs and tables (a preset name, or anything).
+    pub name: String,
+    /// Scene generation (kind, room size, obstacle count, movers).
+    pub scene: SceneConfig,
+    /// World stepping (control period 0.5 s, collision sub-steps).
+    pub world: WorldConfig,
+    /// The LiDAR (16 channels, 1800 azimuth columns by default).
+    pub lidar: LidarConfig,
+    /// The gas field.
+    pub plume: PlumeModelConfig,
+    /// The N gas sensors on a ring of radius L_c around the robot.
+    pub sensors: SensorRingConfig,
+    /// Guidance mode and expert.
+    pub guidance: TaskGuidanceConfig,
+    /// Observation images.
+    pub image: ImageConfig,
+    /// Reward (Eq. 9–12).
+    pub reward: RewardConfig,
+    /// Episode rules.
+    pub episode: EpisodeConfig,
+    /// The VFH+ navigator of the Tradition baseline (used by
+    /// [`TraditionPolicy`](crate::TraditionPolicy) built from this config).
+    pub vfh: VfhConfig,
+}
+
+impl Default for TaskConfig {
+    fn default() -> Self {
+        Self {
+            name: "sr-4x4-20".to_owned(),
+            scene: SceneConfig::default(),
+            world: WorldConfig::default(),
+            lidar: LidarConfig::default(),
+            plume: PlumeModelConfig::default(),
+            sensors: SensorRingConfig::default(),
+            guidance: TaskGuidanceConfig::default(),
+            image: ImageConfig::default(),
+            reward: RewardConfig::default(),
+            episode: EpisodeConfig::default(),
+            vfh: VfhConfig::default(),
+        }
+    }
+}
+
+fn invalid(field: &'static str, reason: impl std::fmt::Display) -> TaskError {
+    TaskError::InvalidConfig {
+        field,
+        reason: reason.to_string(),
+    }
+}
+
+impl TaskConfig {
+    /// Parses a TOML document (missing tables take their defaults) and validates it.
+    ///
+    /// # Errors
+    /// [`TaskError::ParseToml`] for malformed TOML or unknown fields,
+    /// [`TaskError::InvalidConfig`] from [`validate`](Self::validate).
+    pub fn from_toml_str(text: &str) -> Result<Self> {
+        let config: Self = toml::from_str(text)?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Reads and parses a TOML file.
+    ///
+    /// # Errors
+    /// [`TaskError::Io`] when the file cannot be read; as [`from_toml_str`](Self::from_toml_str).
+    pub fn from_toml_file(path: &std::path::Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|source| TaskError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        Self::from_toml_str(&text)
+    }
+
+    /// Renders the config as TOML.
+    ///
+    /// # Errors
+    /// [`TaskError::WriteToml`] if a value cannot be represented.
+    pub fn to_toml_string(&self) -> Result<String> {
+        Ok(toml::to_string_pretty(self)?)
+    }
+
+    /// The same config with another guidance mode.
+    #[must_use]
+    pub fn with_mode(mut self, mode: GuidanceMode) -> Self {
+        self.guidance.mode = mode;
+        self
+    }
+
+    /// The same config with `expert` in [`GuidanceMode::Expert`].
+    #[must_use]
+    pub fn with_expert(mut self, expert: ExpertConfig) -> Self {
+        self.guidance.mode = GuidanceMode::Expert;
+        self.guidance.expert = expert;
+        self
+    }
+
+    /// Checks the task's own fields and every leaf configuration.
+    ///
+    /// # Errors
+    /// [`TaskError::InvalidConfig`] naming the first offending field.
+    pub fn validate(&self) -> Result<()> {
+        self.scene.validate().map_err(|e| invalid("scene", e))?;
+        self.world.validate().map_err(|e| invalid("world", e))?;
+        self.lidar.validate().map_err(|e| invalid("lidar", e))?;
+        match &self.plume {
+            PlumeModelConfig::Gaussian(c) => c.validate().map_err(|e| invalid("plume", e))?,
+            PlumeModelConfig::WindPlume(c) => c.validate().map_err(|e| invalid("plume", e))?,
+            PlumeModelConfig::Filament(c) => c.validate().map_err(|e| invalid("plume", e))?,
+            PlumeModelConfig::Grid(c) => {
+                if !(c.cell_size_m.is_finite() && c.cell_size_m > 0.0) {
+                    return Err(invalid("plume.cell_size_m", "must be finite and positive"));
+                }
+                c.solver
+                    .validate()
+                    .map_err(|e| invalid("plume.solver", e))?;
+            }
+        }
+        self.sensors.validate().map_err(|e| invalid("sensors", e))?;
+        self.guidance
+            .expert
+            .validate()
+            .map_err(|e| invalid("guidance.expert", e))?;
+        if self.guidance.max_steps_per_goal == Some(0) {
+            return Err(invalid("guidance.max_steps_per_goal", "must be at least 1"));
+        }
+        let g = &self.guidance;
+        if !(g.goal_reached_m.is_finite() && g.goal_reached_m > 0.0) {
+            return Err(invalid(
+                "guidance.goal_reached_m",
+                "must be finite and positive",
+            ));
+        }
+        let half_room = 0.5 * self.scene.room_size_x_m.min(self.scene.room_size_y_m);
+        if !(g.wall_margin_m.is_finite() && g.wall_margin_m >= 0.0 && g.wall_margin_m < half_room) {
+            return Err(invalid(
+                "guidance.wall_margin_m",
+                "must be finite, >= 0 and smaller than half the room",
+            ));
+        }
+        self.image
+            .range
+            .validate()
+            .map_err(|e| invalid("image.range", e))?;
+        self.image
+            .guidance
+            .validate()
+            .map_err(|e| invalid("image.guidance", e))?;
+        self.image
+            .concentration
+            .validate()
+            .map_err(|e| invalid("image.concentration", e))?;
+        if self.image.history == 0 {
+            return Err(invalid("image.history", "must be at least 1"));
+        }
+        self.reward.validate().map_err(|e| invalid("reward", e))?;
+        if self.episode.max_steps == 0 {
+            return Err(invalid("episode.max_steps", "must be at least 1"));
+        }
+        let r = self.episode.success_radius_m;
+        if !(r.is_finite() && r > 0.0) {
+            return Err(invalid(
+                "episode.success_radius_m",
+                "must be finite and positive",
+            ));
+        }
+        self.vfh.validate()?;
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_validates_and_has_paper_values() {
+        let c = TaskConfig::default();
+        c.validate().unwrap();
+        assert_eq!(c.episode.max_steps, 200);
+        assert!((c.world.control_period_s - 0.5).abs() < 1e-12);
+        assert_eq!(c.lidar.columns, 1800);
+        assert_eq!(c.image.history, 3);
+        assert!((c.reward.goal_tolerance_m - 0.2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn toml_round_trip() {
+        let c = TaskConfig::default();
+        let text = c.to_toml_string().unwrap();
+        let back = TaskConfig::from_toml_str(&text).unwrap();
+        assert_eq!(back, c);
+    }
+
+    #[test]
+    fn partial_toml_takes_defaults() {
+        let c = TaskConfig::from_toml_str(
+            "name = \"x\"\n[episode]\nmax_steps = 50\n[guidance]\nmode = \"raw_data\"\n[plume]\nmodel = \"gaussian\"\nsigma_m = 1.5\n",
+        )
+        .unwrap();
+        assert_eq!(c.episode.max_steps, 50);
+        assert_eq!(c.guidance.mode, GuidanceMode::RawData);
+        assert!(
+            matches!(c.plume, PlumeModelConfig::Gaussian(g) if (g.sigma_m - 1.5).abs() < 1e-12)
+        );
+        assert_eq!(c.scene, SceneConfig::default());
+    }
+
+    #[test]
+    fn bad_values_are_named() {
+        let mut c = TaskConfig::default();
+        c.episode.max_steps = 0;
+        let err = c.validate().unwrap_err().to_string();
+        assert!(err.contains("episode.max_steps"), "{err}");
+        assert!(TaskConfig::from_toml_str("[episode]\nmax_stepz = 3\n").is_err());
+        let mut c = TaskConfig::default();
+        c.guidance.goal_reached_m = f64::NAN;
+        assert!(c.validate().is_err());
+    }
+}

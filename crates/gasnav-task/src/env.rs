@@ -1,0 +1,608 @@
+//! [`GasSearchEnv`]: the gas-source-search MDP implementing gasnav-sac's `Environment`.
+//!
+//! One control step (0.5 s by default):
+//!
+//! 1. the action's wheel speeds drive the robot over the control period, in collision
+//!    sub-steps, while moving obstacles move (gasnav-sim `World::step`);
+//! 2. the plume advances by the control period;
+//! 3. the sensors read C(t) at the robot and C_e(t) on the ring of N samples at radius L_c;
+//! 4. the reward (Eq. 9–12) is evaluated for the goal the action was chosen against;
+//! 5. termination: collision (terminated, r_collision), robot centre within L_g of the source
+//!    (terminated, success), or the step limit (truncated);
+//! 6. **goal schedule**: if the episode goes on and the robot is within `goal_reached_m` of its
+//!    local goal, or it has spent `max_steps_per_goal` steps on it (the task config, else the
+//!    expert's own hint), the expert proposes a new goal from the new readings. A goal is also
+//!    proposed at every reset. Navigation-only and Raw Data modes use the source as the goal;
+//! 7. the LiDAR scans (16 x 1800 beams by default) and the frame is encoded: channel 0 the
+//!    range image E, channel 1 the guidance image K of the new goal (Raw Data mode: the
+//!    raw-concentration image), `[channel][row][column]` f32.
+//!
+//! The episode seed is split into independent streams (scene, expert, gas, LiDAR; see
+//! [`crate::seeds`]), so one seed gives a bit-identical episode for the same actions.
+//! Per-step work allocates nothing; per-episode work (scene generation, world, plume) does.
+
+use crate::config::{GuidanceMode, PlumeModelConfig, TaskConfig};
+use crate::error::{Result, TaskError};
+use crate::info::{RingReading, StepInfo};
+use crate::metrics::{EpisodeOutcome, EpisodeSummary};
+use crate::seeds::{Component, EVALUATION_SEED_BIT, component_rng, component_seed};
+use gasnav_encode::{ConcentrationImageEncoder, GuidanceEncoder, RangeImageEncoder};
+use gasnav_expert::{Expert, GasObservation, RingSample, SearchArea};
+use gasnav_plume::{
+    Bounds2, ConcentrationField, FilamentModel, GaussianPlume, Grid2, GridPlume, IsotropicGaussian,
+    ObstacleMask, SensorRing,
+};
+use gasnav_reward::{Reward, RewardInput};
+use gasnav_sac::{Environment, ObservationSpec, StepOutcome};
+use gasnav_sim::{Action, FastCaster, LidarScan, Pose2, RobotModel, Scene, World};
+use nalgebra::{Isometry3, Point2, Point3, Vector2};
+use rand_chacha::ChaCha8Rng;
+
+/// How `reset` treats the seeds it is given.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum SeedRole {
+    /// Use every seed as given.
+    #[default]
+    Any,
+    /// Clear the evaluation bit (see [`crate::seeds`]): a training environment never draws
+    /// an evaluation episode, whatever seeds its trainer passes.
+    Training,
+    /// Set the evaluation bit.
+    Evaluation,
+}
+
+impl SeedRole {
+    /// The seed `reset` will actually use for `seed`.
+    #[must_use]
+    pub const fn apply(self, seed: u64) -> u64 {
+        match self {
+            Self::Any => seed,
+            Self::Training => seed & !EVALUATION_SEED_BIT,
+            Self::Evaluation => seed | EVALUATION_SEED_BIT,
+        }
+    }
+}
+
+/// Running totals of the current episode (for [`EpisodeSummary`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Totals {
+    episode_return: f64,
+    path_length_m: f64,
+    initial_distance_m: f64,
+    min_clearance_m: f64,
+}
+
+struct Episode {
+    world: World,
+    field: Option<Box<dyn ConcentrationField + Send>>,
+    lidar_rng: ChaCha8Rng,
+    area: Option<SearchArea>,
+    steps_on_goal: u32,
+    done: bool,
+    totals: Totals,
+}
+
+/// The gas-source-search environment (see the module docs for one step).
+pub struct GasSearchEnv {
+    config: TaskConfig,
+    robot: RobotModel,
+    caster: FastCaster,
+    scan: LidarScan,
+    range: RangeImageEncoder,
+    guidance: GuidanceEncoder,
+    concentration_image: ConcentrationImageEncoder,
+    ring: SensorRing,
+    reward: Reward,
+    expert: Box<dyn Expert + Send>,
+    spec: ObservationSpec,
+    frame: Vec<f32>,
+    expert_ring: Vec<RingSample>,
+    plume_ring: Vec<gasnav_plume::RingSample>,
+    raw_positions: Vec<Point2<f64>>,
+    raw_values: Vec<f64>,
+    info: StepInfo,
+    seed_role: SeedRole,
+    episode: Option<Episode>,
+}
+
+impl std::fmt::Debug for GasSearchEnv {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("GasSearchEnv")
+            .field("config", &self.config.name)
+            .field("spec", &self.spec)
+            .field("step", &self.info.step)
+            .finish_non_exhaustive()
+    }
+}
+
+fn wind_2d(field: &dyn ConcentrationField, p: &Point2<f64>, z: f64) -> Option<Vector2<f64>> {
+    field
+        .wind_at(&Point3::new(p.x, p.y, z))
+        .map(|w| Vector2::new(w.x, w.y))
+}
+
+impl GasSearchEnv {
+    /// An environment for `config` with the shipped TurtleBot3-Burger-class robot.
+    ///
+    /// # Errors
+    /// [`TaskError::InvalidConfig`] when `config` does not validate; leaf-crate errors when a
+    /// component cannot be built.
+    pub fn new(config: TaskConfig) -> Result<Self> {
+        Self::with_robot(config, RobotModel::burger()?)
+    }
+
+    /// An environment for `config` with `robot`.
+    ///
+    /// # Errors
+    /// As [`new`](Self::new).
+    pub fn with_robot(config: TaskConfig, robot: RobotModel) -> Result<Self> {
+        config.validate()?;
+        if config.image.range.rows != config.lidar.channels {
+            return Err(TaskError::InvalidConfig {
+                field: "image.range.rows",
+                reason: format!(
+                    "must equal lidar.channels ({}), got {}",
+                    config.lidar.channels, config.image.range.rows
+                ),
+            });
+        }
+        let scan = LidarScan::new(&config.lidar)?;
+        let range = RangeImageEncoder::new(config.image.range.clone())?;
+        let guidance = GuidanceEncoder::new(config.image.guidance.clone(), &config.image.range)?;
+        let concentration_image = ConcentrationImageEncoder::new(
+            config.image.concentration.clone(),
+            &config.image.range,
+        )?;
+        let ring = SensorRing::new(config.sensors)?;
+        let reward = Reward::new(config.reward.clone())?;
+        let expert = config.guidance.expert.build(0)?;
+        let spec = ObservationSpec {
+            channels: 2,
+            height: config.image.range.rows,
+            width: config.image.range.columns,
+            history: config.image.history,
+        };
+        let n = config.sensors.count;
+        Ok(Self {
+            frame: vec![0.0; spec.frame_len()],
+            expert_ring: Vec::with_capacity(n),
+            plume_ring: Vec::with_capacity(n),
+            raw_positions: Vec::with_capacity(n),
+            raw_values: Vec::with_capacity(n),
+            info: StepInfo::empty(),
+            seed_role: SeedRole::Any,
+            episode: None,
+            caster: FastCaster::new(),
+            config,
+            robot,
+            scan,
+            range,
+            guidance,
+            concentration_image,
+            ring,
+            reward,
+            expert,
+            spec,
+        })
+    }
+
+    /// Sets how `reset` treats seeds (see [`SeedRole`]).
+    pub fn set_seed_role(&mut self, role: SeedRole) {
+        self.seed_role = role;
+    }
+
+    /// The seed role.
+    #[must_use]
+    pub const fn seed_role(&self) -> SeedRole {
+        self.seed_role
+    }
+
+    /// The configuration.
+    #[must_use]
+    pub const fn config(&self) -> &TaskConfig {
+        &self.config
+    }
+
+    /// The robot model.
+    #[must_use]
+    pub const fn robot(&self) -> &RobotModel {
+        &self.robot
+    }
+
+    /// The LiDAR mount `base_footprint_from_velodyne` (z = height above the floor).
+    #[must_use]
+    pub const fn lidar_mount(&self) -> &Isometry3<f64> {
+        &self.robot.lidar_mount
+    }
+
+    /// The record of the latest `reset`/`step`.
+    #[must_use]
+    pub const fn info(&self) -> &StepInfo {
+        &self.info
+    }
+
+    /// The latest scan's points, `velodyne` frame (empty before the first reset).
+    #[must_use]
+    pub fn scan_points(&self) -> &[Point3<f32>] {
+        self.scan.points()
+    }
+
+    /// The world of the current episode (`None` before the first reset).
+    #[must_use]
+    pub fn world(&self) -> Option<&World> {
+        self.episode.as_ref().map(|e| &e.world)
+    }
+
+    /// The gas field of the current episode (`None` before reset and in navigation-only mode).
+    #[must_use]
+    pub fn field(&self) -> Option<&dyn ConcentrationField> {
+        self.episode
+            .as_ref()
+            .and_then(|e| e.field.as_deref().map(|f| f as &dyn ConcentrationField))
+    }
+
+    /// `true` between a reset and the end of its episode.
+    #[must_use]
+    pub fn is_running(&self) -> bool {
+        self.episode.as_ref().is_some_and(|e| !e.done)
+    }
+
+    /// The summary of the current episode so far (an episode still running counts as a
+    /// timeout); `None` before the first reset. The names and indices label the CSV row.
+    #[must_use]
+    pub fn episode_summary(
+        &self,
+        preset: &str,
+        method: &str,
+        seed_index: u32,
+        episode: u32,
+    ) -> Option<EpisodeSummary> {
+        let e = self.episode.as_ref()?;
+        let outcome = self.info.outcome.unwrap_or(EpisodeOutcome::Timeout);
+        Some(EpisodeSummary {
+            preset: preset.to_owned(),
+            method: method.to_owned(),
+            seed_index,
+            episode,
+            episode_seed: self.info.episode_seed,
+            outcome,
+            steps: self.info.step,
+            episode_return: e.totals.episode_return,
+            path_length_m: e.totals.path_length_m,
+            initial_distance_m: e.totals.initial_distance_m,
+            final_distance_m: self.info.distance_to_source_m,
+            min_clearance_m: e.totals.min_clearance_m,
+            goals_proposed: self.info.goals_proposed,
+        })
+    }
+
+    fn build_field(
+        &self,
+        world: &World,
+        scene: &Scene,
+        seed: u64,
+    ) -> Result<Option<Box<dyn ConcentrationField + Send>>> {
+        if self.config.guidance.mode == GuidanceMode::NavigationOnly {
+            return Ok(None);
+        }
+        let source = Point3::new(scene.source.x, scene.source.y, self.config.sensors.height_m);
+        let room = world.room();
+        let bounds = Bounds2::new(room.min(), room.max())?;
+        let field: Box<dyn ConcentrationField + Send> = match &self.config.plume {
+            PlumeModelConfig::Gaussian(c) => Box::new(IsotropicGaussian::new(*c, source)?),
+            PlumeModelConfig::WindPlume(c) => Box::new(GaussianPlume::new(*c, source)?),
+            PlumeModelConfig::Filament(c) => Box::new(FilamentModel::new(
+                *c,
+                source,
+                bounds,
+                component_seed(seed, Component::Gas),
+            )?),
+            PlumeModelConfig::Grid(c) => {
+                let grid = Grid2::covering(&bounds, c.cell_size_m)?;
+                let mask = ObstacleMask::from_fn(grid, |p| !world.is_free(&p));
+                Box::new(GridPlume::solve(&c.solver, &mask, source)?)
+            }
+        };
+        Ok(Some(field))
+    }
+
+    /// Reads C(t) and the ring into `info` (zeros without a field).
+    fn read_gas(&mut self) -> Result<()> {
+        let Some(episode) = self.episode.as_ref() else {
+            return Err(TaskError::NotReset);
+        };
+        let pose = episode.world.pose();
+        let centre = pose.position();
+        self.info.ring.clear();
+        match episode.field.as_deref() {
+            Some(field) => {
+                self.info.concentration = self.ring.read_center(field, &centre);
+                self.ring
+                    .sample(field, &centre, pose.yaw_rad, &mut self.plume_ring)?;
+                for s in &self.plume_ring {
+                    self.info.ring.push(RingReading {
+                        position: Point2::new(s.position_m.x, s.position_m.y),
+                        bearing_rad: s.bearing_rad,
+                        concentration: s.concentration,
+                    });
+                }
+            }
+            None => {
+                self.info.concentration = 0.0;
+                for k in 0..self.config.sensors.count {
+                    let (p, bearing_rad) = self.ring.sample_position(&centre, pose.yaw_rad, k);
+                    self.info.ring.push(RingReading {
+                        position: Point2::new(p.x, p.y),
+                        bearing_rad,
+                        concentration: 0.0,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Asks the expert (or the mode's rule) for a goal from the current readings.
+    fn propose_goal(&mut self) -> Result<()> {
+        let Some(episode) = self.episode.as_mut() else {
+            return Err(TaskError::NotReset);
+        };
+        let source = episode.world.source();
+        let goal = match self.config.guidance.mode {
+            GuidanceMode::NavigationOnly | GuidanceMode::RawData => source,
+            GuidanceMode::Expert => {
+                let pose = episode.world.pose();
+                self.expert_ring.clear();
+                self.expert_ring.extend(
+                    self.info
+                        .ring
+                        .iter()
+                        .map(|r| RingSample::new(r.position, r.concentration)),
+                );
+                let mut obs = GasObservation::new(
+                    pose.position(),
+                    pose.yaw_rad,
+                    self.info.concentration,
+                    &self.expert_ring,
+                )
+                .with_true_source(source);
+                if let Some(area) = episode.area {
+                    obs = obs.with_search_area(area);
+                }
+                if let Some(w) = episode
+                    .field
+                    .as_deref()
+                    .and_then(|f| wind_2d(f, &pose.position(), self.config.sensors.height_m))
+                {
+                    obs = obs.with_wind(w);
+                }
+                self.expert.propose(&obs)?
+            }
+        };
+        episode.steps_on_goal = 0;
+        self.info.goal = goal;
+        self.info.goal_changed = true;
+        self.info.goals_proposed += 1;
+        Ok(())
+    }
+
+    /// Scans and encodes the frame for the current pose and goal.
+    fn observe(&mut self) -> Result<()> {
+        let Some(episode) = self.episode.as_mut() else {
+            return Err(TaskError::NotReset);
+        };
+        let points =
+            episode
+                .world
+                .scan(&mut self.caster, &mut self.scan, &mut episode.lidar_rng)?;
+        let map_from_robot = episode.world.pose().to_isometry2();
+        let n = self.range.image_len();
+        let (e, k) = self.frame.split_at_mut(n);
+        self.range.encode(points, e)?;
+        if self.config.guidance.mode == GuidanceMode::RawData {
+            self.raw_positions.clear();
+            self.raw_values.clear();
+            for r in &self.info.ring {
+                self.raw_positions.push(r.position);
+                self.raw_values.push(r.concentration);
+            }
+            self.concentration_image.encode(
+                &map_from_robot,
+                &self.raw_positions,
+                &self.raw_values,
+                k,
+            )?;
+        } else {
+            self.guidance.encode(&map_from_robot, &self.info.goal, k)?;
+        }
+        Ok(())
+    }
+
+    fn update_pose_info(&mut self) {
+        if let Some(episode) = self.episode.as_ref() {
+            let pose = episode.world.pose();
+            self.info.pose = pose;
+            self.info.time_s = episode.world.time_s();
+            self.info.clearance_m = episode.world.clearance_m();
+            self.info.source = episode.world.source();
+            self.info.distance_to_source_m = (self.info.source - pose.position()).norm();
+        }
+    }
+
+    fn reset_inner(&mut self, seed: u64) -> Result<()> {
+        let seed = self.seed_role.apply(seed);
+        self.episode = None;
+        let scene = Scene::generate(&self.config.scene, component_seed(seed, Component::Scene))?;
+        let world = World::new(self.robot.clone(), scene.clone(), self.config.world.clone())?;
+        let field = self.build_field(&world, &scene, seed)?;
+        let room = world.room();
+        let margin = self.config.guidance.wall_margin_m;
+        let area = SearchArea::new(
+            Point2::new(room.min().x + margin, room.min().y + margin),
+            Point2::new(room.max().x - margin, room.max().y - margin),
+        )
+        .ok();
+        self.expert.reset(component_seed(seed, Component::Expert));
+        self.concentration_image.reset();
+        let initial_distance_m = (scene.source - scene.start.position()).norm();
+        self.episode = Some(Episode {
+            world,
+            field,
+            lidar_rng: component_rng(seed, Component::Lidar),
+            area,
+            steps_on_goal: 0,
+            done: false,
+            totals: Totals {
+                episode_return: 0.0,
+                path_length_m: 0.0,
+                initial_distance_m,
+                min_clearance_m: f64::INFINITY,
+            },
+        });
+        self.info.step = 0;
+        self.info.episode_seed = seed;
+        self.info.action = None;
+        self.info.collided = false;
+        self.info.reward = None;
+        self.info.outcome = None;
+        self.info.goals_proposed = 0;
+        self.update_pose_info();
+        if let Some(e) = self.episode.as_mut() {
+            e.totals.min_clearance_m = self.info.clearance_m;
+        }
+        self.read_gas()?;
+        self.propose_goal()?;
+        self.observe()
+    }
+
+    fn step_inner(&mut self, action_index: usize) -> Result<StepOutcome> {
+        let Some(episode) = self.episode.as_mut() else {
+            return Err(TaskError::NotReset);
+        };
+        if episode.done {
+            return Err(TaskError::EpisodeOver {
+                steps: self.info.step,
+            });
+        }
+        let action = Action::from_index(action_index).ok_or(TaskError::InvalidAction {
+            action: action_index,
+            num_actions: Action::COUNT,
+        })?;
+        let pose_before = episode.world.pose();
+        let report = episode.world.step(action);
+        if let Some(field) = episode.field.as_mut() {
+            field.advance(self.config.world.control_period_s)?;
+        }
+        episode.steps_on_goal += 1;
+        episode.totals.path_length_m += (report.pose.position() - pose_before.position()).norm();
+        self.info.step += 1;
+        self.info.action = Some(action);
+        self.info.collided = report.collided;
+        self.info.goal_changed = false;
+        self.update_pose_info();
+        self.read_gas()?;
+        let goal = self.info.goal;
+        let terms = self.reward.evaluate(&RewardInput {
+            pose_before: pose_before.to_isometry2(),
+            pose_after: self.info.pose.to_isometry2(),
+            goal_before: goal,
+            goal_after: goal,
+            clearance_m: self.info.clearance_m,
+            collided: report.collided,
+        })?;
+        self.info.reward = Some(terms);
+        let outcome = if report.collided {
+            Some(EpisodeOutcome::Collision)
+        } else if self.info.distance_to_source_m < self.config.episode.success_radius_m {
+            Some(EpisodeOutcome::Success)
+        } else if self.info.step >= self.config.episode.max_steps {
+            Some(EpisodeOutcome::Timeout)
+        } else {
+            None
+        };
+        self.info.outcome = outcome;
+        let steps_on_goal;
+        {
+            let Some(episode) = self.episode.as_mut() else {
+                return Err(TaskError::NotReset);
+            };
+            episode.totals.episode_return += terms.total;
+            episode.totals.min_clearance_m =
+                episode.totals.min_clearance_m.min(self.info.clearance_m);
+            episode.done = outcome.is_some();
+            steps_on_goal = episode.steps_on_goal;
+        }
+        if outcome.is_none() {
+            let reached = (self.info.goal - self.info.pose.position()).norm()
+                < self.config.guidance.goal_reached_m;
+            let limit = self
+                .config
+                .guidance
+                .max_steps_per_goal
+                .or_else(|| self.expert.max_steps_per_goal());
+            let stale = self.config.guidance.mode == GuidanceMode::Expert
+                && limit.is_some_and(|k| steps_on_goal >= k);
+            if reached || stale {
+                self.propose_goal()?;
+            }
+        }
+        self.observe()?;
+        Ok(StepOutcome {
+            reward: terms.total as f32,
+            terminated: matches!(
+                outcome,
+                Some(EpisodeOutcome::Collision | EpisodeOutcome::Success)
+            ),
+            truncated: outcome == Some(EpisodeOutcome::Timeout),
+        })
+    }
+
+    /// Starts a new episode at an explicit start pose, keeping the generated obstacles and
+    /// source of `seed` (for tests and demonstrations).
+    ///
+    /// # Errors
+    /// As `reset`; [`TaskError::Sim`] when the pose is not finite.
+    pub fn reset_with_start(&mut self, seed: u64, start: Pose2) -> Result<()> {
+        self.reset_inner(seed)?;
+        if let Some(e) = self.episode.as_mut() {
+            e.world.set_pose(start)?;
+            e.totals.initial_distance_m = (e.world.source() - start.position()).norm();
+        }
+        self.update_pose_info();
+        if let Some(e) = self.episode.as_mut() {
+            e.totals.min_clearance_m = self.info.clearance_m;
+        }
+        self.info.goals_proposed = 0;
+        self.read_gas()?;
+        self.propose_goal()?;
+        self.observe()
+    }
+}
+
+impl Environment for GasSearchEnv {
+    type Error = TaskError;
+
+    fn spec(&self) -> ObservationSpec {
+        self.spec
+    }
+
+    fn num_actions(&self) -> usize {
+        Action::COUNT
+    }
+
+    fn reset(&mut self, seed: u64) -> Result<()> {
+        let r = self.reset_inner(seed);
+        if r.is_err() {
+            self.episode = None;
+        }
+        r
+    }
+
+    fn step(&mut self, action: usize) -> Result<StepOutcome> {
+        self.step_inner(action)
+    }
+
+    fn frame(&self) -> &[f32] {
+        &self.frame
+    }
+}

@@ -1,0 +1,192 @@
+//! Public-API tests of the environment: success, collision, determinism, the Gymnasium contract.
+#![allow(clippy::unwrap_used, reason = "test helpers outside #[test] functions")]
+
+use gasnav_expert::ExpertConfig;
+use gasnav_sac::Environment;
+use gasnav_sim::{Action, Pose2, SceneConfig};
+use gasnav_task::{
+    EpisodeOutcome, GasSearchEnv, GuidanceMode, Policy, PolicyInput, TaskConfig, TaskError,
+    TraditionPolicy, VfhConfig, run_episode,
+};
+
+/// An empty 4 x 4 m room with the oracle as the expert.
+fn empty_room_oracle() -> TaskConfig {
+    TaskConfig {
+        name: "empty-4x4".into(),
+        scene: SceneConfig {
+            obstacle_count: 0,
+            min_start_source_distance_m: 2.0,
+            ..SceneConfig::random(4.0, 0)
+        },
+        ..TaskConfig::default()
+    }
+    .with_expert(ExpertConfig::Oracle)
+}
+
+#[test]
+fn oracle_and_tradition_succeed_in_an_empty_room() {
+    let mut env = GasSearchEnv::new(empty_room_oracle()).unwrap();
+    let mut policy = TraditionPolicy::new(VfhConfig::default()).unwrap();
+    for seed in 0..5 {
+        let summary =
+            run_episode(&mut env, &mut policy, seed, ("empty", 0, 0), &mut |_| {}).unwrap();
+        assert_eq!(
+            summary.outcome,
+            EpisodeOutcome::Success,
+            "seed {seed}: {summary:?}"
+        );
+        assert!(summary.final_distance_m < 0.2);
+        assert!(summary.initial_distance_m >= 2.0);
+        // 0.0825 m per forward step: at least the straight-line distance in steps.
+        assert!(f64::from(summary.steps) >= summary.initial_distance_m / 0.0826);
+        assert!(summary.episode_return > 0.0, "{summary:?}");
+    }
+}
+
+#[test]
+fn driving_into_a_wall_collides_with_r_collision() {
+    let config = empty_room_oracle();
+    let r_collision = config.reward.collision_reward;
+    let mut env = GasSearchEnv::new(config).unwrap();
+    // Face the +x wall from 0.5 m away: 2 m room half-width minus 1.5 m.
+    env.reset_with_start(3, Pose2::new(1.5, 0.0, 0.0)).unwrap();
+    let mut last = None;
+    for _ in 0..40 {
+        let out = env.step(Action::Forward.index()).unwrap();
+        last = Some(out);
+        if out.done() {
+            break;
+        }
+    }
+    let out = last.unwrap();
+    assert!(out.terminated && !out.truncated, "{out:?}");
+    let info = env.info();
+    assert_eq!(info.outcome, Some(EpisodeOutcome::Collision));
+    assert!(info.collided);
+    let terms = info.reward.unwrap();
+    assert!(terms.collision);
+    assert_eq!(terms.obstacle, r_collision);
+    assert!(out.reward < -4.0, "{out:?}");
+    // The wall is 0.5 m away minus the footprint's front: about 5 forward steps of 0.0825 m.
+    assert!(info.step <= 6, "collided after {} steps", info.step);
+    assert!(matches!(env.step(0), Err(TaskError::EpisodeOver { .. })));
+}
+
+fn run_actions(seed: u64, config: &TaskConfig) -> (Vec<u64>, Vec<u32>, Vec<u32>) {
+    let mut env = GasSearchEnv::new(config.clone()).unwrap();
+    env.reset(seed).unwrap();
+    let mut traj = Vec::new();
+    let mut rewards = Vec::new();
+    let mut frames = Vec::new();
+    let push_frame = |env: &GasSearchEnv, frames: &mut Vec<u32>| {
+        frames.extend(env.frame().iter().map(|v| v.to_bits()));
+    };
+    push_frame(&env, &mut frames);
+    for k in 0..60usize {
+        // A fixed, varied action sequence.
+        let a = [0, 0, 1, 0, 2, 0, 0, 3][k % 8];
+        let out = env.step(a).unwrap();
+        let p = env.info().pose;
+        traj.extend([p.x_m.to_bits(), p.y_m.to_bits(), p.yaw_rad.to_bits()]);
+        let g = env.info().goal;
+        traj.extend([g.x.to_bits(), g.y.to_bits()]);
+        rewards.push(out.reward.to_bits());
+        push_frame(&env, &mut frames);
+        if out.done() {
+            break;
+        }
+    }
+    (traj, rewards, frames)
+}
+
+#[test]
+fn same_seed_gives_a_bitwise_identical_episode() {
+    // GFOA (stochastic) in the dynamic scene (moving obstacles).
+    let config = gasnav_task::preset_config("sd-4x4-10").unwrap();
+    let a = run_actions(11, &config);
+    let b = run_actions(11, &config);
+    assert_eq!(a, b);
+    let c = run_actions(12, &config);
+    assert_ne!(a.0, c.0, "another seed must give another episode");
+}
+
+#[test]
+fn gymnasium_contract() {
+    let config = empty_room_oracle();
+    let mut env = GasSearchEnv::new(config).unwrap();
+    assert!(matches!(env.step(0), Err(TaskError::NotReset)));
+    env.reset(1).unwrap();
+    let spec = env.spec();
+    assert_eq!(
+        (spec.channels, spec.height, spec.width, spec.history),
+        (2, 16, 180, 3)
+    );
+    assert_eq!(env.frame().len(), spec.frame_len());
+    assert!(matches!(
+        env.step(4),
+        Err(TaskError::InvalidAction {
+            action: 4,
+            num_actions: 4
+        })
+    ));
+    let mut steps = 0;
+    loop {
+        let out = env.step(Action::Stop.index()).unwrap();
+        steps += 1;
+        assert_eq!(env.frame().len(), spec.frame_len());
+        assert!(
+            env.frame()
+                .iter()
+                .all(|v| v.is_finite() && (0.0..=1.0).contains(v))
+        );
+        if out.done() {
+            assert!(out.truncated && !out.terminated);
+            break;
+        }
+    }
+    assert_eq!(steps, 200);
+    assert_eq!(env.info().outcome, Some(EpisodeOutcome::Timeout));
+    assert!(matches!(
+        env.step(0),
+        Err(TaskError::EpisodeOver { steps: 200 })
+    ));
+    env.reset(2).unwrap();
+    assert_eq!(env.frame().len(), spec.frame_len());
+    env.step(0).unwrap();
+}
+
+#[test]
+fn raw_data_and_navigation_modes_run() {
+    for mode in [GuidanceMode::RawData, GuidanceMode::NavigationOnly] {
+        let config = gasnav_task::preset_config("sr-4x4-10")
+            .unwrap()
+            .with_mode(mode);
+        let mut env = GasSearchEnv::new(config).unwrap();
+        env.reset(5).unwrap();
+        assert_eq!(env.info().goal, env.info().source);
+        let n = env.spec().height * env.spec().width;
+        let second = &env.frame()[n..];
+        if mode == GuidanceMode::RawData {
+            assert!(
+                second.iter().any(|&v| v > 0.0),
+                "concentration image is blank"
+            );
+            assert!(env.info().concentration > 0.0);
+        } else {
+            assert_eq!(env.info().concentration, 0.0);
+        }
+        env.step(0).unwrap();
+    }
+}
+
+#[test]
+fn policy_input_requires_reset() {
+    let env = GasSearchEnv::new(empty_room_oracle()).unwrap();
+    assert!(matches!(
+        PolicyInput::from_env(&env),
+        Err(TaskError::NotReset)
+    ));
+    let mut p = TraditionPolicy::new(VfhConfig::default()).unwrap();
+    p.reset(0);
+    assert_eq!(p.name(), "tradition");
+}
