@@ -352,9 +352,8 @@ impl RangeImageEncoder {
             }
             for (&index, &range) in indices.iter().zip(ranges.iter()).take(chunk.len()) {
                 if let Some(pixel) = image.get_mut(index as usize) {
-                    if range < *pixel {
-                        *pixel = range;
-                    }
+                    // Branch-free: which point is nearer is unpredictable.
+                    *pixel = pixel.min(range);
                     farthest = farthest.max(range);
                     used += 1;
                 }
