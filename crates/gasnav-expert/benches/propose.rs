@@ -1,0 +1,50 @@
+//! Cost of one `propose` call per expert (8-sample ring, Gaussian readings).
+
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    reason = "test code: a failed unwrap is a failed test"
+)]
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use gasnav_expert::{
+    Braitenberg, BraitenbergConfig, Expert, GasObservation, Gfoa, GfoaConfig, GradientAscent,
+    GradientConfig, RingSample, RunAndTumble, RunAndTumbleConfig, SurgeCast, SurgeCastConfig,
+};
+use nalgebra::{Point2, Vector2};
+use std::hint::black_box;
+
+fn ring(p: Point2<f64>, n: usize) -> Vec<RingSample> {
+    let source = Point2::new(2.0, 1.0);
+    (0..n)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            let q = p + Vector2::new(a.cos(), a.sin()) * 0.1;
+            RingSample::new(q, (-(q - source).norm_squared() / 2.0).exp())
+        })
+        .collect()
+}
+
+fn bench(c: &mut Criterion) {
+    let p = Point2::new(0.3, -0.2);
+    let r = ring(p, 8);
+    let obs = GasObservation::new(p, 0.4, 0.2, &r).with_wind(Vector2::new(-1.0, -0.5));
+    let mut experts: Vec<Box<dyn Expert>> = vec![
+        Box::new(Gfoa::new(GfoaConfig::default(), 1).unwrap()),
+        Box::new(RunAndTumble::new(RunAndTumbleConfig::default(), 1).unwrap()),
+        Box::new(Braitenberg::new(BraitenbergConfig::default()).unwrap()),
+        Box::new(SurgeCast::new(SurgeCastConfig::default(), 1).unwrap()),
+        Box::new(GradientAscent::new(GradientConfig::default(), 1).unwrap()),
+    ];
+    let mut group = c.benchmark_group("propose_ring8");
+    for e in &mut experts {
+        let name = e.name();
+        group.bench_function(name, |b| {
+            b.iter(|| black_box(e.propose(black_box(&obs)).unwrap()))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

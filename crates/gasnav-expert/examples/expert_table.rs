@@ -1,0 +1,186 @@
+//! Evidence table for docs/experts.md: every expert drives an idealised point robot (no
+//! obstacles) to the source of (a) the paper's Gaussian field and (b) a noisy, intermittent
+//! Gaussian plume with wind, plus the GFOA ablation on a two-Gaussian field with a local optimum.
+//!
+//! `cargo run --release -p gasnav-expert --example expert_table -- 500`
+//! (the argument is the number of seeds per row; default 500).
+
+#![allow(clippy::print_stdout, reason = "the example prints its table")]
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use common::{
+    EpisodeOutcome, PointRobotConfig, gaussian_scenario, plume_scenario, run_episode,
+    two_gaussian_scenario,
+};
+use gasnav_expert::{ExpertConfig, GfoaConfig};
+
+fn experts() -> Vec<(&'static str, ExpertConfig)> {
+    use gasnav_expert::{BraitenbergConfig, GradientConfig, RunAndTumbleConfig, SurgeCastConfig};
+    vec![
+        ("oracle", ExpertConfig::Oracle),
+        (
+            "GFOA (+reverse +Cauchy)",
+            ExpertConfig::Gfoa(GfoaConfig::default()),
+        ),
+        (
+            "GFOA plain (Eq. 1-2, half-Cauchy)",
+            ExpertConfig::Gfoa(GfoaConfig::plain()),
+        ),
+        (
+            "GFOA plain, literal signed Cauchy",
+            ExpertConfig::Gfoa(GfoaConfig {
+                cauchy_step: gasnav_expert::CauchyStep::Signed,
+                ..GfoaConfig::plain()
+            }),
+        ),
+        (
+            "run-and-tumble",
+            ExpertConfig::RunAndTumble(RunAndTumbleConfig::default()),
+        ),
+        (
+            "Braitenberg 2b",
+            ExpertConfig::Braitenberg(BraitenbergConfig::default()),
+        ),
+        (
+            "surge-cast",
+            ExpertConfig::SurgeCast(SurgeCastConfig::default()),
+        ),
+        (
+            "gradient ascent",
+            ExpertConfig::Gradient(GradientConfig::default()),
+        ),
+    ]
+}
+
+fn summarise(outcomes: &[EpisodeOutcome]) -> (f64, f64, f64) {
+    let n = outcomes.len() as f64;
+    let ok: Vec<_> = outcomes.iter().filter(|o| o.success).collect();
+    let rate = ok.len() as f64 / n;
+    let mean_steps = if ok.is_empty() {
+        f64::NAN
+    } else {
+        ok.iter().map(|o| f64::from(o.steps)).sum::<f64>() / ok.len() as f64
+    };
+    let mean_final = outcomes.iter().map(|o| o.final_distance_m).sum::<f64>() / n;
+    (rate, mean_steps, mean_final)
+}
+
+fn main() -> anyhow::Result<()> {
+    let seeds: u64 = std::env::args()
+        .nth(1)
+        .map(|s| s.parse())
+        .transpose()?
+        .unwrap_or(500);
+    let cfg = PointRobotConfig::default();
+    println!(
+        "seeds per row: {seeds}; budget {} steps of {} m; success within {} m",
+        cfg.max_steps, cfg.step_m, cfg.success_radius_m
+    );
+    println!();
+    println!(
+        "| expert | Gaussian SR | steps | mean plume SR | steps | intermittent plume SR | steps |"
+    );
+    println!("|---|---|---|---|---|---|---|");
+    for (label, ec) in experts() {
+        let mut expert = ec.build(0)?;
+        let mut gauss = Vec::new();
+        let mut plume = Vec::new();
+        let mut mean_plume = Vec::new();
+        for seed in 0..seeds {
+            let (mut f, start, heading, area) = gaussian_scenario(seed);
+            let source = f.source;
+            gauss.push(run_episode(
+                expert.as_mut(),
+                &mut f,
+                &cfg,
+                start,
+                heading,
+                source,
+                Some(area),
+                seed,
+                |_, _| {},
+            ));
+            let (mut f, start, heading, area) = plume_scenario(seed);
+            let source = f.source;
+            plume.push(run_episode(
+                expert.as_mut(),
+                &mut f.clone(),
+                &cfg,
+                start,
+                heading,
+                source,
+                Some(area),
+                seed,
+                |_, _| {},
+            ));
+            f.intermittency = 0.0;
+            f.noise_sigma = 0.0;
+            mean_plume.push(run_episode(
+                expert.as_mut(),
+                &mut f,
+                &cfg,
+                start,
+                heading,
+                source,
+                Some(area),
+                seed,
+                |_, _| {},
+            ));
+        }
+        let (gr, gs, _) = summarise(&gauss);
+        let (mr, ms, _) = summarise(&mean_plume);
+        let (pr, ps, _) = summarise(&plume);
+        println!(
+            "| {label} | {:.1}% | {gs:.1} | {:.1}% | {ms:.1} | {:.1}% | {ps:.1} |",
+            100.0 * gr,
+            100.0 * mr,
+            100.0 * pr
+        );
+    }
+    println!();
+    let ablation_cfg = PointRobotConfig {
+        max_steps: 400,
+        ..cfg
+    };
+    println!(
+        "GFOA ablation, two Gaussians (weak 0.5 @ 1 m, strong 1.0 @ 3 m), budget {} steps:",
+        ablation_cfg.max_steps
+    );
+    println!();
+    println!("| strong-source bearing spread | plain | +reverse | +Cauchy | +reverse +Cauchy |");
+    println!("|---|---|---|---|---|");
+    for half_deg in [30.0f64, 90.0, 180.0] {
+        let mut row = format!("| +-{half_deg:.0} deg |");
+        for (rev, cau) in [(false, false), (true, false), (false, true), (true, true)] {
+            let mut expert = ExpertConfig::Gfoa(GfoaConfig {
+                reverse_learning: rev,
+                cauchy_learning: cau,
+                ..GfoaConfig::default()
+            })
+            .build(0)?;
+            let mut outs = Vec::new();
+            for seed in 0..seeds {
+                let (mut f, start, heading, area) =
+                    two_gaussian_scenario(seed, half_deg.to_radians());
+                let source = f.strong.source;
+                outs.push(run_episode(
+                    expert.as_mut(),
+                    &mut f,
+                    &ablation_cfg,
+                    start,
+                    heading,
+                    source,
+                    Some(area),
+                    seed,
+                    |_, _| {},
+                ));
+            }
+            let (r, s, _) = summarise(&outs);
+            row.push_str(&format!(" {:.1}% ({s:.0}) |", 100.0 * r));
+        }
+        println!("{row}");
+    }
+    Ok(())
+}
