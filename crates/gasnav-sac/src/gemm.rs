@@ -38,6 +38,18 @@ impl<'a> Op<'a> {
         }
     }
 
+    /// Element `(i, j)` of the logical `rows x cols` matrix.
+    #[inline]
+    fn at(&self, i: usize, j: usize, rows: usize, cols: usize) -> f32 {
+        let (r, c, sc) = if self.transposed {
+            (j, i, rows)
+        } else {
+            (i, j, cols)
+        };
+        let stride = if self.stride == 0 { sc } else { self.stride };
+        self.data[r * stride + c]
+    }
+
     /// View as the logical `rows x cols` matrix.
     fn view(&self, rows: usize, cols: usize) -> MatRef<'a, f32> {
         let (sr, sc) = if self.transposed {
@@ -54,6 +66,10 @@ impl<'a> Op<'a> {
         if self.transposed { m.transpose() } else { m }
     }
 }
+
+/// Products up to this many multiply-adds use a plain loop: faer's dispatch
+/// costs more than the arithmetic there.
+const SMALL_MACS: usize = 4096;
 
 /// Sizes below this many multiply-adds run sequentially even when threads are allowed.
 const PAR_THRESHOLD_MACS: usize = 1 << 22;
@@ -75,6 +91,19 @@ pub(crate) fn gemm(
         return;
     }
     let ldc = if ldc == 0 { n } else { ldc };
+    if m * n * k <= SMALL_MACS {
+        for i in 0..m {
+            for j in 0..n {
+                let mut acc = 0.0f32;
+                for p in 0..k {
+                    acc += a.at(i, p, m, k) * b.at(p, j, k, n);
+                }
+                let d = &mut c[i * ldc + j];
+                *d = if accumulate { *d + acc } else { acc };
+            }
+        }
+        return;
+    }
     let needed = (m - 1) * ldc + n;
     let dst = MatMut::from_column_major_slice_with_stride_mut(&mut c[..needed], n, m, ldc)
         .transpose_mut();
@@ -147,6 +176,20 @@ mod tests {
             for (x, y) in c.iter().zip(&want) {
                 assert!((x - 2.0 * y).abs() < 1e-5);
             }
+        }
+    }
+
+    #[test]
+    fn large_products_match_naive() {
+        let (m, k, n) = (33, 40, 17);
+        let a: Vec<f32> = (0..m * k).map(|i| (i as f32 * 0.37).sin()).collect();
+        let b: Vec<f32> = (0..k * n).map(|i| (i as f32 * 0.11).cos()).collect();
+        let want = naive(&a, &b, m, k, n);
+        let bt = transpose(&b, k, n);
+        let mut c = vec![0.0; m * n];
+        gemm(&mut c, 0, false, Op::n(&a), Op::t(&bt), m, k, n, 2);
+        for (x, y) in c.iter().zip(&want) {
+            assert!((x - y).abs() < 1e-4);
         }
     }
 
