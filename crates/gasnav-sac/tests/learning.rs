@@ -1,4 +1,5 @@
 //! Both SAC forms learn two small tasks within a fixed budget for most seeds.
+#![allow(clippy::unwrap_used, reason = "test helpers outside #[test] functions")]
 
 mod common;
 
