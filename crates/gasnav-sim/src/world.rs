@@ -1,0 +1,362 @@
+//! The simulated world: a robot in a scene, stepped with actions over the control period.
+//!
+//! One [`World::step`] lasts `control_period_s` and is split into `collision_substeps` equal
+//! sub-steps; in each, moving obstacles advance (bouncing off walls and each other), then the robot
+//! pose is integrated exactly ([`integrate_unicycle`]) and checked for contact. On the first
+//! contact the robot stays at its last contact-free pose and the step reports the collision.
+
+use nalgebra::{Isometry3, Point2, Point3};
+use rand::Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::action::{Action, WheelSpeeds};
+use crate::drive::{BodyVelocity, integrate_unicycle};
+use crate::error::{Result, SimError};
+use crate::geometry;
+use crate::grid::OccupancyGrid;
+use crate::lidar::{LidarCaster, LidarScan, scan_with};
+use crate::obstacle::{Motion, Obstacle, Room};
+use crate::pose::Pose2;
+use crate::robot::RobotModel;
+use crate::scene::Scene;
+
+/// World stepping parameters.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WorldConfig {
+    /// Duration of one action (s; DESIGN.md: 0.5).
+    pub control_period_s: f64,
+    /// Collision-check sub-steps per control period (count; 10 -> at most 8.25 mm of travel each).
+    pub collision_substeps: usize,
+}
+
+impl Default for WorldConfig {
+    fn default() -> Self {
+        Self {
+            control_period_s: 0.5,
+            collision_substeps: 10,
+        }
+    }
+}
+
+impl WorldConfig {
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidConfig`] naming the first bad field.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.control_period_s.is_finite() && self.control_period_s > 0.0) {
+            return Err(SimError::InvalidConfig {
+                field: "control_period_s",
+                value: self.control_period_s,
+                reason: "must be positive and finite",
+            });
+        }
+        if self.collision_substeps == 0 || self.collision_substeps > 10_000 {
+            return Err(SimError::InvalidConfig {
+                field: "collision_substeps",
+                value: self.collision_substeps as f64,
+                reason: "must be in 1..=10000",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Outcome of one [`World::step`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepReport {
+    /// Robot pose after the step (the last contact-free pose on collision).
+    pub pose: Pose2,
+    /// Whether the robot footprint touched an obstacle or wall during the step.
+    pub collided: bool,
+    /// Simulated time after the step (s).
+    pub time_s: f64,
+}
+
+/// A robot in a room with (possibly moving) obstacles.
+#[derive(Debug, Clone)]
+pub struct World {
+    robot: RobotModel,
+    config: WorldConfig,
+    room: Room,
+    obstacles: Vec<Obstacle>,
+    source: Point2<f64>,
+    pose: Pose2,
+    time_s: f64,
+}
+
+impl World {
+    /// A world holding `scene` with the robot at the scene's start pose.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidConfig`] for a bad config, [`SimError::InvalidObstacle`] for a bad
+    /// obstacle, [`SimError::NonFinite`] for a non-finite start pose.
+    pub fn new(robot: RobotModel, scene: Scene, config: WorldConfig) -> Result<Self> {
+        config.validate()?;
+        for o in &scene.obstacles {
+            o.validate()?;
+        }
+        if !scene.start.is_finite() {
+            return Err(SimError::NonFinite { what: "start pose" });
+        }
+        Ok(Self {
+            robot,
+            config,
+            room: scene.room,
+            obstacles: scene.obstacles,
+            source: scene.source,
+            pose: scene.start,
+            time_s: 0.0,
+        })
+    }
+
+    /// The robot model.
+    #[must_use]
+    pub fn robot(&self) -> &RobotModel {
+        &self.robot
+    }
+
+    /// The stepping configuration.
+    #[must_use]
+    pub fn config(&self) -> &WorldConfig {
+        &self.config
+    }
+
+    /// The room.
+    #[must_use]
+    pub fn room(&self) -> &Room {
+        &self.room
+    }
+
+    /// Obstacles at the current time.
+    #[must_use]
+    pub fn obstacles(&self) -> &[Obstacle] {
+        &self.obstacles
+    }
+
+    /// The gas-source position (m).
+    #[must_use]
+    pub fn source(&self) -> Point2<f64> {
+        self.source
+    }
+
+    /// Current robot pose.
+    #[must_use]
+    pub fn pose(&self) -> Pose2 {
+        self.pose
+    }
+
+    /// Teleports the robot (no collision check).
+    ///
+    /// # Errors
+    /// [`SimError::NonFinite`] for a non-finite pose.
+    pub fn set_pose(&mut self, pose: Pose2) -> Result<()> {
+        if !pose.is_finite() {
+            return Err(SimError::NonFinite { what: "pose" });
+        }
+        self.pose = Pose2::new(pose.x_m, pose.y_m, pose.yaw_rad);
+        Ok(())
+    }
+
+    /// Simulated time since the world was created (s).
+    #[must_use]
+    pub fn time_s(&self) -> f64 {
+        self.time_s
+    }
+
+    /// Applies `action` for one control period.
+    pub fn step(&mut self, action: Action) -> StepReport {
+        self.step_wheels(action.wheel_speeds())
+    }
+
+    /// Applies constant `wheels` for one control period (non-finite speeds act as stop).
+    pub fn step_wheels(&mut self, wheels: WheelSpeeds) -> StepReport {
+        let wheels = if wheels.left_rad_s.is_finite() && wheels.right_rad_s.is_finite() {
+            wheels
+        } else {
+            WheelSpeeds::new(0.0, 0.0)
+        };
+        let vel = BodyVelocity::from_wheels(&self.robot, wheels);
+        let n = self.config.collision_substeps;
+        let dt = self.config.control_period_s / n as f64;
+        let mut collided = false;
+        for _ in 0..n {
+            self.advance_obstacles(dt);
+            let next = integrate_unicycle(&self.pose, vel, dt);
+            if geometry::in_contact(&self.robot.footprint, &next, &self.room, &self.obstacles) {
+                collided = true;
+                break;
+            }
+            self.pose = next;
+        }
+        self.time_s += self.config.control_period_s;
+        StepReport {
+            pose: self.pose,
+            collided,
+            time_s: self.time_s,
+        }
+    }
+
+    /// Moves every moving obstacle by `dt_s` in place, reflecting velocities on contact.
+    pub fn advance_obstacles(&mut self, dt_s: f64) {
+        for i in 0..self.obstacles.len() {
+            let Some(o) = self.obstacles.get(i) else {
+                continue;
+            };
+            let target = match &o.motion {
+                Motion::Static => continue,
+                Motion::ConstantVelocity { velocity_m_s } => {
+                    o.pose.position() + velocity_m_s * dt_s
+                }
+                Motion::Waypoints {
+                    points,
+                    speed_m_s,
+                    next,
+                } => {
+                    let Some(goal) = points.get(*next) else {
+                        continue;
+                    };
+                    let to_goal = goal - o.pose.position();
+                    let dist = to_goal.norm();
+                    let travel = speed_m_s * dt_s;
+                    if dist <= travel {
+                        *goal
+                    } else {
+                        o.pose.position() + to_goal * (travel / dist)
+                    }
+                }
+            };
+            let candidate = Obstacle {
+                kind: o.kind,
+                shape: o.shape,
+                pose: Pose2::new(target.x, target.y, o.pose.yaw_rad),
+                height_m: o.height_m,
+                motion: Motion::Static,
+            };
+            let wall_gap = geometry::obstacle_wall_distance_m(&candidate, &self.room);
+            let blocker = self
+                .obstacles
+                .iter()
+                .enumerate()
+                .find(|(j, other)| {
+                    *j != i && geometry::obstacle_distance_m(&candidate, other) <= 0.0
+                })
+                .map(|(_, other)| other.pose.position());
+            let hits_robot = self.robot_overlaps(&candidate);
+            let Some(o) = self.obstacles.get_mut(i) else {
+                continue;
+            };
+            if wall_gap >= 0.0 && blocker.is_none() && !hits_robot {
+                o.pose = candidate.pose;
+                if let Motion::Waypoints { points, next, .. } = &mut o.motion
+                    && points
+                        .get(*next)
+                        .is_some_and(|g| (g - target).norm() < 1e-12)
+                {
+                    *next = (*next + 1) % points.len();
+                }
+                continue;
+            }
+            if let Motion::ConstantVelocity { velocity_m_s } = &mut o.motion {
+                if wall_gap < 0.0 {
+                    let (gap_x, gap_y) = geometry::obstacle_wall_gaps(&candidate, &self.room);
+                    let p = candidate.pose.position();
+                    if gap_x < 0.0 && p.x * velocity_m_s.x > 0.0 {
+                        velocity_m_s.x = -velocity_m_s.x;
+                    }
+                    if gap_y < 0.0 && p.y * velocity_m_s.y > 0.0 {
+                        velocity_m_s.y = -velocity_m_s.y;
+                    }
+                } else if let Some(b) = blocker {
+                    let n = o.pose.position() - b;
+                    let len = n.norm();
+                    if len > 1e-12 {
+                        let n = n / len;
+                        let vn = velocity_m_s.dot(&n);
+                        if vn < 0.0 {
+                            *velocity_m_s -= n * (2.0 * vn);
+                        }
+                    }
+                } else {
+                    // Blocked by the robot: a non-cooperative mover waits (the robot reports the contact).
+                }
+            }
+        }
+    }
+
+    fn robot_overlaps(&self, o: &Obstacle) -> bool {
+        geometry::in_contact(
+            &self.robot.footprint,
+            &self.pose,
+            &self.room,
+            std::slice::from_ref(o),
+        )
+    }
+
+    /// Distance from the robot footprint to the nearest obstacle or wall (m); 0 on contact.
+    #[must_use]
+    pub fn clearance_m(&self) -> f64 {
+        geometry::clearance_m(
+            &self.robot.footprint,
+            &self.pose,
+            &self.room,
+            &self.obstacles,
+        )
+    }
+
+    /// Whether the robot footprint currently touches an obstacle or wall.
+    #[must_use]
+    pub fn in_collision(&self) -> bool {
+        geometry::in_contact(
+            &self.robot.footprint,
+            &self.pose,
+            &self.room,
+            &self.obstacles,
+        )
+    }
+
+    /// Whether `p` is inside the room and outside every obstacle footprint (current time).
+    #[must_use]
+    pub fn is_free(&self, p: &Point2<f64>) -> bool {
+        self.room.wall_distance_m(p) > 0.0
+            && self.obstacles.iter().all(|o| o.signed_distance_m(p) > 0.0)
+    }
+
+    /// Occupancy of the room at the current time, obstacles grown by `inflation_m`.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidConfig`] for a bad resolution or inflation.
+    pub fn occupancy(&self, resolution_m: f64, inflation_m: f64) -> Result<OccupancyGrid> {
+        OccupancyGrid::build(&self.room, &self.obstacles, resolution_m, inflation_m)
+    }
+
+    /// Pose of the LiDAR in `map` (`map_from_velodyne`).
+    #[must_use]
+    pub fn map_from_velodyne(&self) -> Isometry3<f64> {
+        self.pose.to_isometry3() * self.robot.lidar_mount
+    }
+
+    /// Scans the LiDAR with `caster` into `scan` and returns its points (`velodyne` frame).
+    ///
+    /// `rng` drives the range noise (unused when the noise is 0).
+    ///
+    /// # Errors
+    /// Whatever the caster returns (e.g. [`SimError::TiltedLidarMount`]).
+    pub fn scan<'s>(
+        &self,
+        caster: &mut impl LidarCaster,
+        scan: &'s mut LidarScan,
+        rng: &mut impl Rng,
+    ) -> Result<&'s [Point3<f32>]> {
+        scan_with(
+            caster,
+            &self.room,
+            &self.obstacles,
+            &self.map_from_velodyne(),
+            scan,
+            rng,
+        )?;
+        Ok(scan.points())
+    }
+}

@@ -1,0 +1,62 @@
+//! The fast caster, a world step and a clearance query allocate nothing once warmed up.
+#![allow(
+    unsafe_code,
+    reason = "a counting global allocator needs `unsafe impl GlobalAlloc`"
+)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use gasnav_sim::{
+    Action, FastCaster, LidarConfig, LidarScan, RobotModel, Scene, SceneConfig, World, WorldConfig,
+};
+use rand::SeedableRng;
+
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards to the system allocator unchanged; only counts calls.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+#[test]
+fn step_clearance_and_fast_scan_do_not_allocate() {
+    let scene = Scene::generate(&SceneConfig::dynamic(), 9).unwrap();
+    let mut world =
+        World::new(RobotModel::burger().unwrap(), scene, WorldConfig::default()).unwrap();
+    let mut scan = LidarScan::new(&LidarConfig {
+        range_noise_std_m: 0.03,
+        ..Default::default()
+    })
+    .unwrap();
+    let mut caster = FastCaster::new();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    world.scan(&mut caster, &mut scan, &mut rng).unwrap(); // warm-up grows the scratch
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let mut total = 0.0;
+    for i in 0..20 {
+        world.step(Action::ALL[i % 4]);
+        total += world.clearance_m();
+        total += world.scan(&mut caster, &mut scan, &mut rng).unwrap().len() as f64;
+    }
+    let after = ALLOCATIONS.load(Ordering::SeqCst);
+    assert!(total > 0.0);
+    assert_eq!(
+        after - before,
+        0,
+        "{} allocations in 20 steps",
+        after - before
+    );
+}
