@@ -1,16 +1,4 @@
 //! [`plot_learning_curves`]: four panels from a [`MetricsTable`].
-//!
-//! Panels (top left, top right, bottom left, bottom right) and line colours, the legend of the
-//! text-free PNG output (SVG adds panel titles):
-//!
-//! | panel        | series (colour)                                                          |
-//! |--------------|---------------------------------------------------------------------------|
-//! | return       | `return` per episode (light blue), its moving average (dark blue)       |
-//! | success      | moving averages of `success` (green) and `collision` (red), in [0, 1]   |
-//! | losses       | `loss_actor` (purple), `loss_critic` (orange)                           |
-//! | temperature  | `alpha` (brown), `entropy` (teal)                                       |
-//!
-//! A missing column leaves its series out; a panel with no data is drawn as an empty frame.
 
 use std::path::Path;
 
@@ -68,6 +56,18 @@ struct Series {
 }
 
 /// Draws the learning curves of `table` to `path` (`.png` or `.svg`).
+///
+/// Panels (top left, top right, bottom left, bottom right) and line colours, the legend of the
+/// text-free PNG output (SVG adds panel titles):
+///
+/// | panel        | series (colour)                                                          |
+/// |--------------|---------------------------------------------------------------------------|
+/// | return       | `return` per episode (light blue), its moving average (dark blue)       |
+/// | success      | moving averages of `success` (green) and `collision` (red), in [0, 1]   |
+/// | losses       | `loss_actor` (purple), `loss_critic` (orange)                           |
+/// | temperature  | `alpha` (brown), `entropy` (teal)                                       |
+///
+/// A missing column leaves its series out; a panel with no data is drawn as an empty frame.
 ///
 /// # Errors
 /// [`RecordError::InvalidData`] for a table without rows, a zero window or a bad image size;

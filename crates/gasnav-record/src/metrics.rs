@@ -1,29 +1,30 @@
 //! [`MetricsTable`]: a training-metrics CSV file, columns by name.
-//!
-//! The format is plain comma-separated values with one header row; no quoting (a field
-//! containing `"` is rejected). Columns are found by name, in any order, and any may be
-//! missing; an empty cell, `nan` or `NaN` is a missing value. The columns gasnav's trainers
-//! write, and that [`plot_learning_curves`](crate::plot_learning_curves) draws, are:
-//!
-//! | column        | meaning                                             |
-//! |---------------|-----------------------------------------------------|
-//! | `episode`     | episode index (the x axis; row number if missing)   |
-//! | `step`        | environment steps so far                            |
-//! | `return`      | undiscounted episode return                         |
-//! | `success`     | 1 if the source was found, else 0                   |
-//! | `collision`   | 1 if the episode ended in a collision, else 0       |
-//! | `loss_actor`  | mean actor (policy) loss over the episode's updates |
-//! | `loss_critic` | mean critic (Q) loss                                |
-//! | `alpha`       | entropy temperature                                 |
-//! | `entropy`     | mean policy entropy, nats                           |
-//!
-//! Other columns are kept and can be read with [`MetricsTable::column`].
 
 use std::path::Path;
 
 use crate::error::{RecordError, Result};
 
 /// A parsed metrics CSV: named columns of `f64` (`NaN` = missing).
+///
+/// The format is plain comma-separated values with one header row; no quoting (a field
+/// containing `"` is rejected). Columns are found by name, in any order, and any may be
+/// missing; an empty cell, `nan` or `NaN` is a missing value. The columns gasnav's trainers
+/// write, and that [`plot_learning_curves`](crate::plot_learning_curves) draws, are:
+///
+/// | column        | meaning                                             |
+/// |---------------|-----------------------------------------------------|
+/// | `episode`     | episode index (the x axis; row number if missing)   |
+/// | `step`        | environment steps so far                            |
+/// | `return`      | undiscounted episode return                         |
+/// | `success`     | 1 if the source was found, else 0                   |
+/// | `collision`   | 1 if the episode ended in a collision, else 0       |
+/// | `loss_actor`  | mean actor (policy) loss over the episode's updates |
+/// | `loss_critic` | mean critic (Q) loss                                |
+/// | `alpha`       | entropy temperature                                 |
+/// | `entropy`     | mean policy entropy, nats                           |
+///
+/// Other columns are kept and can be read with [`MetricsTable::column`]. `true`/`false`
+/// cells read as 1/0.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MetricsTable {
     names: Vec<String>,

@@ -1,19 +1,4 @@
 //! [`plot_trajectory`]: one episode drawn from above, over its concentration map.
-//!
-//! Without a TrueType feature plotters cannot rasterise text (its fallback font *panics* when
-//! asked to draw into a bitmap), and this workspace must not depend on system font libraries.
-//! So PNG plots carry no text at all and are read by colour, while SVG plots add a title and
-//! axis captions (SVG text is drawn by the viewer). The legend, for both formats:
-//!
-//! | element                | colour (RGB)                          | mark               |
-//! |------------------------|---------------------------------------|--------------------|
-//! | concentration          | white (low) -> orange -> brown (high) | filled cells       |
-//! | obstacles              | grey (110, 110, 110)                  | filled footprints  |
-//! | trajectory             | [`TRAJECTORY_RGB`] magenta            | 2 px line          |
-//! | start                  | black ring, white fill                | circle             |
-//! | source                 | [`SOURCE_RGB`] red                    | filled circle      |
-//! | local goals            | [`GOAL_RGB`] cyan                     | crosses            |
-//! | grid lines             | light grey, every 1 m                 | thin lines         |
 
 use std::path::Path;
 
@@ -106,6 +91,21 @@ pub(crate) fn check_writable(path: &Path) -> Result<()> {
 
 /// Draws `episode` from above to `path` (`.png` or `.svg`): concentration map (the episode's
 /// last grid), obstacles (of the last step), trajectory, start, source and local goals.
+///
+/// Without a TrueType feature plotters cannot rasterise text (its fallback font *panics* when
+/// asked to draw into a bitmap), and this workspace must not depend on system font libraries.
+/// So PNG plots carry no text at all and are read by colour, while SVG plots add a title and
+/// axis captions (SVG text is drawn by the viewer). The legend, for both formats:
+///
+/// | element                | colour (RGB)                          | mark               |
+/// |------------------------|---------------------------------------|--------------------|
+/// | concentration          | white (low) -> orange -> brown (high) | filled cells       |
+/// | obstacles              | grey (110, 110, 110)                  | filled footprints  |
+/// | trajectory             | [`TRAJECTORY_RGB`] magenta            | 2 px line          |
+/// | start                  | black ring, white fill                | circle             |
+/// | source                 | [`SOURCE_RGB`] red                    | filled circle      |
+/// | local goals            | [`GOAL_RGB`] cyan                     | crosses            |
+/// | grid lines             | light grey, every 1 m                 | thin lines         |
 ///
 /// # Errors
 /// [`RecordError::InvalidData`] for an episode without steps or a zero image size;

@@ -1,18 +1,4 @@
 //! [`RecordWriter`]: episodes into an MCAP file with zstd chunks and JSON-schema messages.
-//!
-//! Every step writes, all at the step's recording time: two `foxglove.FrameTransform`s on
-//! `/tf` (`map -> base_link`, `base_link -> velodyne`), a `foxglove.PointCloud` on
-//! `/velodyne_points` (unless disabled), a `foxglove.SceneUpdate` on `/scene`, a
-//! `foxglove.Grid` on `/concentration` (when the step has a map), `gasnav.GasReadings` on
-//! `/gas`, `gasnav.RewardTerms` on `/reward` and one `foxglove.Log` per event on `/events`.
-//! An episode starts with one `gasnav.EpisodeMeta` on `/gasnav/episode`.
-//!
-//! Durability: chunks are built in memory and written whole, so an I/O error loses at most the
-//! chunk being built; the error is returned and the writer refuses further writes. A file left
-//! without its summary (crash, error, kill) is read back with [`Recording::recover`]
-//! (crate::Recording::recover). [`RecordWriter::finish`] is the explicit end; dropping an
-//! unfinished writer logs a `tracing` warning and finishes best-effort (errors are logged, not
-//! returned).
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -55,7 +41,22 @@ struct EpisodeState {
     obstacles: usize,
 }
 
-/// Writes gas-source-search episodes to MCAP (see the module documentation for the channels).
+/// Writes gas-source-search episodes to MCAP.
+///
+/// Every step writes, all at the step's recording time: two `foxglove.FrameTransform`s on
+/// `/tf` (`map -> base_link`, `base_link -> velodyne`), a `foxglove.PointCloud` on
+/// `/velodyne_points` (unless disabled), a `foxglove.SceneUpdate` on `/scene`, a
+/// `foxglove.Grid` on `/concentration` (when the step has a map), `gasnav.GasReadings` on
+/// `/gas`, `gasnav.RewardTerms` on `/reward` and one `foxglove.Log` per event on `/events`.
+/// An episode starts with one `gasnav.EpisodeMeta` on `/gasnav/episode`.
+///
+/// Durability: chunks are built in memory and written whole, so an I/O error loses at most the
+/// chunk being built; the error is returned and the writer refuses further writes. A file left
+/// without its summary (crash, error, kill) is read back with
+/// [`Recording::recover`](crate::Recording::recover). With
+/// [`RecordConfig::flush_each_episode`] every ended episode is on disk in whole chunks.
+/// [`RecordWriter::finish`] is the explicit end; dropping an unfinished writer logs a `tracing`
+/// warning and finishes best-effort (errors are logged, not returned).
 ///
 /// ```
 /// # fn main() -> gasnav_record::Result<()> {

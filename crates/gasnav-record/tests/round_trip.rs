@@ -1,6 +1,10 @@
 //! Write N steps on every channel, read them back, compare field by field.
 
-#![allow(clippy::unwrap_used, clippy::expect_used, reason = "test helpers abort on failure")]
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    reason = "test helpers abort on failure"
+)]
 
 mod common;
 
@@ -351,4 +355,38 @@ fn same_input_gives_bit_identical_files() {
         write_to_vec(&episodes, RecordConfig::default()),
         write_to_vec(&episodes, RecordConfig::default())
     );
+}
+
+#[test]
+fn recovering_any_prefix_never_panics_and_yields_written_steps() {
+    let episodes = [common::rich_episode(0, 6), common::rich_episode(1, 6)];
+    let bytes = write_to_vec(
+        &episodes,
+        RecordConfig {
+            chunk_size_bytes: 2048,
+            ..RecordConfig::default()
+        },
+    );
+    let mut previous_steps = 0;
+    for cut in (0..bytes.len()).step_by(331) {
+        let Ok(rec) = Recording::recover_bytes(&bytes[..cut]) else {
+            // Only a prefix too short to hold the MCAP magic and header may be refused.
+            assert!(cut < 64, "prefix of {cut} bytes refused");
+            continue;
+        };
+        let steps = rec.steps().count();
+        assert!(
+            steps >= previous_steps,
+            "a longer prefix recovered fewer steps"
+        );
+        previous_steps = steps;
+        for (r, w) in rec.episodes.iter().zip(&episodes) {
+            let prefix = Episode {
+                meta: w.meta.clone(),
+                steps: w.steps[..r.steps.len()].to_vec(),
+            };
+            assert_episode_eq(r, &prefix);
+        }
+    }
+    assert_eq!(previous_steps, 12);
 }
