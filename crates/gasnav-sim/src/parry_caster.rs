@@ -1,5 +1,7 @@
 //! General LiDAR caster on parry3d: every beam is a parry ray against every shape.
 //!
+//! Cylinders are meshed with 128 facets (see `RayShape::Mesh` for why).
+//!
 //! Handles any parry shape: the room (floor, ceiling and wall slabs), upright boxes and cylinders,
 //! and user triangle meshes added with [`ParryCaster::add_mesh`]. Shapes are placed relative to the
 //! sensor in f64 before the f32 conversion. A bounding-sphere test skips shapes a beam cannot hit
@@ -20,8 +22,13 @@ const SLAB_M: f64 = 0.5;
 
 enum RayShape {
     Cuboid(Cuboid),
-    Cylinder(Cylinder),
+    /// Cylinders are cast as fine triangle meshes: parry 0.31's support-map (GJK) ray cast on
+    /// `Cylinder` was measured to miss beams that hit the drum by up to a metre of range.
+    Mesh(Box<TriMesh>),
 }
+
+/// Facets around a drum's mesh: radial error r (1 - cos(pi / n)) = 0.06 mm at r = 0.2 m.
+const CYLINDER_FACETS: u32 = 128;
 
 /// A shape placed relative to the sensor, with its bounding sphere.
 struct Item {
@@ -161,11 +168,13 @@ impl ParryCaster {
                 }
                 ObstacleShape::Cylinder { radius_m } => {
                     let center = Vector::new(c.x as f32, c.y as f32, c.z as f32);
+                    let (verts, tris) = Cylinder::new(0.5 * o.height_m as f32, radius_m as f32)
+                        .to_trimesh(CYLINDER_FACETS);
+                    let Ok(mesh) = TriMesh::new(verts, tris) else {
+                        continue;
+                    };
                     self.items.push(Item {
-                        shape: RayShape::Cylinder(Cylinder::new(
-                            0.5 * o.height_m as f32,
-                            radius_m as f32,
-                        )),
+                        shape: RayShape::Mesh(Box::new(mesh)),
                         // parry's cylinder axis is y: tip it upright.
                         pose: Pose::from_parts(
                             center,
@@ -207,13 +216,15 @@ impl LidarCaster for ParryCaster {
             })
             .collect();
         let rot = map_from_velodyne.rotation;
+        let max_range = (scan.config().max_range_m as f32) * 2.0;
         let m = scan.azimuth.len();
         for (k, &(se, ce, _)) in scan.elevation.iter().enumerate() {
             for (j, &(sa, ca)) in scan.azimuth.iter().enumerate() {
                 let d = rot * Vector3::new(ce * ca, ce * sa, se);
                 let dir = Vector::new(d.x as f32, d.y as f32, d.z as f32);
                 let ray = Ray::new(Vector::ZERO, dir);
-                let mut best = f32::INFINITY;
+                // A finite bound: parry's support-map ray cast misbehaves with an infinite one.
+                let mut best = max_range;
                 for it in &self.items {
                     // Bounding sphere: along-ray distance of the centre and squared miss distance.
                     let along = it.center.dot(dir);
@@ -226,7 +237,7 @@ impl LidarCaster for ParryCaster {
                     }
                     let toi = match &it.shape {
                         RayShape::Cuboid(c) => c.cast_ray(&it.pose, &ray, best, true),
-                        RayShape::Cylinder(c) => c.cast_ray(&it.pose, &ray, best, true),
+                        RayShape::Mesh(m) => m.cast_ray(&it.pose, &ray, best, true),
                     };
                     if let Some(toi) = toi {
                         best = best.min(toi);
@@ -238,7 +249,7 @@ impl LidarCaster for ParryCaster {
                     }
                 }
                 if let Some(r) = scan.ranges_m.get_mut(k * m + j) {
-                    *r = if best.is_finite() { best } else { f32::NAN };
+                    *r = if best < max_range { best } else { f32::NAN };
                 }
             }
         }

@@ -2,8 +2,8 @@
 
 use approx::assert_relative_eq;
 use gasnav_sim::{
-    FastCaster, LidarCaster, LidarConfig, LidarScan, Obstacle, ObstacleKind, ParryCaster, Pose2,
-    RobotModel, Room, Scene, SceneConfig, SimError,
+    FastCaster, LidarCaster, LidarConfig, LidarScan, Obstacle, ObstacleKind, ObstacleShape,
+    ParryCaster, Pose2, RobotModel, Room, Scene, SceneConfig, SimError,
 };
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use proptest::prelude::*;
@@ -195,12 +195,48 @@ fn parry_caster_sees_a_triangle_mesh() {
     );
 }
 
+/// Whether `p` (map) lies within `tol_m` of a silhouette edge of an obstacle (the top rim, or a
+/// vertical box corner, or a drum side the beam meets tangentially): there a beam's range jumps,
+/// and a sub-millimetre difference in where the two casters put the edge flips the hit.
+fn near_silhouette_edge(
+    obstacles: &[Obstacle],
+    origin: &Point3<f64>,
+    p: &Point3<f64>,
+    tol_m: f64,
+) -> bool {
+    let xy = nalgebra::Point2::new(p.x, p.y);
+    obstacles.iter().any(|o| {
+        let sd = o.signed_distance_m(&xy);
+        let rim = sd.abs() < tol_m && (p.z - o.height_m).abs() < tol_m;
+        let corner = match o.shape {
+            ObstacleShape::Box { half_x_m, half_y_m } => {
+                [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+                    .iter()
+                    .any(|(sx, sy)| {
+                        let c = o
+                            .pose
+                            .transform_point(&nalgebra::Point2::new(sx * half_x_m, sy * half_y_m));
+                        (c - xy).norm() < tol_m && p.z <= o.height_m + tol_m
+                    })
+            }
+            ObstacleShape::Cylinder { radius_m } => {
+                // Perpendicular distance of the drum axis from the beam's floor projection.
+                let d = (xy - nalgebra::Point2::new(origin.x, origin.y)).normalize();
+                let c = o.pose.position() - nalgebra::Point2::new(origin.x, origin.y);
+                let miss = (c.x * d.y - c.y * d.x).abs();
+                sd.abs() < tol_m && (miss - radius_m).abs() < tol_m
+            }
+        };
+        rim || corner
+    })
+}
+
 fn scene_strategy() -> impl Strategy<Value = (usize, u64, f64)> {
     (0usize..3, any::<u64>(), -3.1f64..3.1)
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
 
     /// The exact fast caster and the general parry caster agree within 1 mm on random
     /// S_r / S_c / S_m scenes, with the robot at the scene's start.
@@ -215,8 +251,22 @@ proptest! {
         let (mut a, mut b) = (LidarScan::new(&lidar).unwrap(), LidarScan::new(&lidar).unwrap());
         FastCaster::new().cast(&scene.room, &scene.obstacles, &map_from_velodyne, &mut a).unwrap();
         ParryCaster::new().cast(&scene.room, &scene.obstacles, &map_from_velodyne, &mut b).unwrap();
+        let mut grazing = 0usize;
         for (i, (ra, rb)) in a.ranges_m().iter().zip(b.ranges_m()).enumerate() {
-            prop_assert!((ra - rb).abs() <= 1e-3, "beam {i}: fast {ra} parry {rb}");
+            if (ra - rb).abs() <= 1e-3 {
+                continue;
+            }
+            // A larger difference is allowed only for a beam grazing a silhouette edge: the nearer
+            // of the two hits must lie within 1 mm of an obstacle's top rim or vertical corner.
+            let (k, j) = (i / lidar.columns, i % lidar.columns);
+            let (e, az) = (lidar.elevation_rad(k), lidar.azimuth_rad(j));
+            let dir = Vector3::new(e.cos() * az.cos(), e.cos() * az.sin(), e.sin());
+            let near = f64::from(ra.min(*rb));
+            let hit = map_from_velodyne * Point3::from(dir * near);
+            let origin = Point3::from(map_from_velodyne.translation.vector);
+            prop_assert!(near_silhouette_edge(&scene.obstacles, &origin, &hit, 1e-3), "beam {i}: fast {ra} parry {rb}, hit {hit:?}");
+            grazing += 1;
         }
+        prop_assert!(grazing * 100 <= a.ranges_m().len(), "{grazing} grazing beams");
     }
 }
