@@ -93,12 +93,12 @@ impl RangeImageConfig {
         if self
             .rows
             .checked_mul(self.columns)
-            .is_none_or(|n| n >= u32::MAX as usize)
+            .is_none_or(|n| n > 1 << 24)
         {
             return Err(invalid(
                 "columns",
                 self.columns,
-                "rows * columns must be below 2^32 - 1",
+                "rows * columns must be at most 2^24 (exact f32 pixel indices)",
             ));
         }
         let (a0, a1) = (self.azimuth_min_rad, self.azimuth_max_rad);
@@ -210,6 +210,18 @@ pub struct RangeImageEncoder {
     max_range: f32,
 }
 
+/// `floor(x)` for `|x| < 2^22` without a libm call (baseline x86-64 has no
+/// vector floor): round to an integer by adding and removing 1.5 * 2^23, then step
+/// down if that rounded up. Larger or non-finite `x` come back unchanged
+/// (or NaN) and are rejected by the caller's range checks.
+#[inline(always)]
+fn floor_small(x: f32) -> f32 {
+    const SHIFT: f32 = 12_582_912.0; // 1.5 * 2^23: sums stay in [2^23, 2^24), where the f32 step is 1
+    let rounded = (x + SHIFT) - SHIFT;
+    let rounded = if x.abs() < 4_194_304.0 { rounded } else { x };
+    if rounded > x { rounded - 1.0 } else { rounded }
+}
+
 /// Points binned per batch: small enough for the stack, big enough to vectorise.
 const BATCH: usize = 64;
 /// Marks a dropped point in a batch.
@@ -272,33 +284,32 @@ impl RangeImageEncoder {
     /// branch-free so the batch loop vectorises.
     #[inline(always)]
     fn bin_with<const WRAPS: bool>(&self, x: f32, y: f32, z: f32) -> (u32, f32) {
-        let columns = self.config.columns as i32;
-        let rows = self.config.rows as i32;
+        let columns = self.config.columns as f32;
+        let rows = self.config.rows as f32;
         let planar_sq = x * x + y * y;
         let planar = planar_sq.sqrt();
         let range = (planar_sq + z * z).sqrt();
         let azimuth = fast_atan2(y, x);
         let elevation = fast_atan2(z, planar);
-        // Eq. 5. Truncation of a shifted positive value is floor; it avoids
-        // a libm call on baseline x86-64 and keeps the loop vectorisable.
-        let h_shifted = (azimuth - self.azimuth_min) * self.columns_per_rad + columns as f32;
-        let mut h = h_shifted as i32 - columns;
-        let v = ((elevation - self.elevation_min) * self.rows_per_rad + rows as f32) as i32 - rows;
+        // Eq. 5, in the float domain (exact: all values are integers below 2^24)
+        // so the loop vectorises; one float-to-int conversion per point.
+        let mut h = floor_small((azimuth - self.azimuth_min) * self.columns_per_rad);
+        let v = floor_small((elevation - self.elevation_min) * self.rows_per_rad);
         if WRAPS {
             // The window is the whole circle: -pi and pi are one direction, and
             // the approximate atan2 may step a hair outside [-pi, pi].
             h = if h >= columns { h - columns } else { h };
-            h = if h < 0 { h + columns } else { h };
+            h = if h < 0.0 { h + columns } else { h };
         }
         // NaN and +inf ranges fail the range comparisons, so no separate finiteness test.
         let keep = (range > self.min_range)
             & (range <= self.max_range)
-            & (h >= 0)
+            & (h >= 0.0)
             & (h < columns)
-            & (v >= 0)
+            & (v >= 0.0)
             & (v < rows);
         let index = if keep {
-            (v * columns + h) as u32
+            (v * columns + h) as i32 as u32
         } else {
             DROPPED
         };
@@ -379,5 +390,33 @@ impl RangeImageEncoder {
             empty_pixels: empty,
             fill_range_m: fill,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::floor_small;
+
+    #[test]
+    fn floor_small_matches_floor() {
+        for k in -200_000..200_000 {
+            let x = k as f32 * 0.037_f32;
+            assert_eq!(floor_small(x), x.floor(), "x = {x}");
+        }
+        for x in [
+            0.0_f32,
+            -0.0,
+            1.0,
+            -1.0,
+            2.5,
+            -2.5,
+            4_194_303.5,
+            -4_194_303.5,
+            1e9,
+            -1e9,
+        ] {
+            assert_eq!(floor_small(x), x.floor(), "x = {x}");
+        }
+        assert!(floor_small(f32::NAN).is_nan());
     }
 }
