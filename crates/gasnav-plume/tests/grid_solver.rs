@@ -76,9 +76,9 @@ fn matches_free_space_diffusion_away_from_source_and_boundary() {
         }
     }
     eprintln!("free-space worst relative error {worst:.5}");
-    // Stated tolerance: 2 % relative (second-order FV on a 0.05 m grid; the point source is
+    // Stated tolerance: 1 % relative (measured 0.29 %; second-order FV on a 0.05 m grid; the point source is
     // smeared over one cell, whose O((h / r)^2) effect is < 1 % at r >= 0.3 m).
-    assert!(worst < 0.02, "worst relative error {worst}");
+    assert!(worst < 0.01, "worst relative error {worst}");
 }
 
 #[test]
@@ -137,7 +137,10 @@ fn no_flux_wall_matches_image_source() {
         worst = worst.max((c - reference).abs() / reference);
     }
     eprintln!("image-source worst relative error {worst:.5}");
-    assert!(worst < 0.03, "worst relative error {worst}");
+    assert!(
+        worst < 0.01,
+        "worst relative error {worst} (measured 0.25 %)"
+    );
     // Exactly no gas flux into the wall, and none inside it.
     for j in 0..g.ny() {
         assert_eq!(plume.gas_flux_east(89, j), Some(0.0));
