@@ -178,7 +178,7 @@ fn main() -> Result<()> {
         None => 40.0,
     };
     anyhow::ensure!(
-        px_per_m >= 1.0 && px_per_m <= 400.0,
+        (1.0..=400.0).contains(&px_per_m),
         "PIXELS_PER_M must be in 1..=400"
     );
     std::fs::create_dir_all(&out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
