@@ -16,7 +16,9 @@
 //!   different times leave in different directions, which makes the plume meander.
 //! - Each filament moves with the wind plus a small-scale random walk of diffusivity `K`
 //!   (`filament_diffusivity_m2ps`): `x <- x + w dt + sqrt(2 K dt) N(0, I3)`; it reflects at
-//!   the ground `z = 0`.
+//!   the ground `z = 0`. Because the wind is uniform in space, one `advance` moves every
+//!   filament by the shared wind path integral plus a single random-walk increment of
+//!   variance `2 K dt_total` (exact in distribution; one draw per filament per call).
 //! - Each filament is an isotropic 3D Gaussian whose variance grows linearly with age
 //!   (GADEN): `sigma^2(a) = sigma_0^2 + gamma a`; it contributes
 //!   `q_f / ((2 pi)^(3/2) sigma^3) exp(-r^2 / (2 sigma^2))` within `cutoff_sigmas * sigma`
@@ -158,6 +160,8 @@ pub struct FilamentModel {
     release_accumulator: f64,
     time_s: f64,
     skipped_releases: u64,
+    /// Cumulative wind displacement after each sub-step of the current advance (m).
+    wind_path: Vec<Vector2<f64>>,
     // Query index.
     nbx: usize,
     nby: usize,
@@ -207,6 +211,7 @@ impl FilamentModel {
             release_accumulator: 0.0,
             time_s: 0.0,
             skipped_releases: 0,
+            wind_path: Vec::new(),
             nbx,
             nby,
             kernels: Vec::new(),
@@ -278,42 +283,68 @@ impl FilamentModel {
         StandardNormal.sample(&mut self.rng)
     }
 
-    fn sub_step(&mut self, dt: f64) {
+    /// Evolves the plume over `n` sub-steps of `dt` seconds.
+    ///
+    /// The wind is uniform in space, so a filament's displacement over the whole call is the
+    /// wind path integral (shared by all filaments, from the meander sub-steps) plus one
+    /// Gaussian random-walk increment of variance `2 K t`: the same distribution as stepping
+    /// each filament per sub-step, with one draw per filament per call. Reflection at
+    /// `z = 0` is applied to the end position (reflected Brownian motion is `|W|`).
+    fn evolve(&mut self, n: usize, dt: f64) {
         let cfg = self.config;
-        // Meander: exact OU update.
+        let total_s = n as f64 * dt;
+        // Meander path (exact OU update) and cumulative wind displacement after each sub-step.
         let a = (-dt / cfg.meander_correlation_s).exp();
         let b = cfg.meander_std_mps * (1.0 - a * a).max(0.0).sqrt();
-        let (n1, n2) = (self.normal(), self.normal());
-        self.meander_mps = self.meander_mps * a + Vector2::new(n1, n2) * b;
-        let wind = cfg.wind_mps + self.meander_mps;
-        let step = (2.0 * cfg.filament_diffusivity_m2ps * dt).sqrt();
+        self.wind_path.clear();
+        let mut d = Vector2::zeros();
+        for _ in 0..n {
+            let (n1, n2) = (self.normal(), self.normal());
+            self.meander_mps = self.meander_mps * a + Vector2::new(n1, n2) * b;
+            d += (cfg.wind_mps + self.meander_mps) * dt;
+            self.wind_path.push(d);
+        }
+        let total = d;
+        let k2 = 2.0 * cfg.filament_diffusivity_m2ps;
         // Move and age the existing filaments.
+        let step = (k2 * total_s).sqrt();
         for k in 0..self.filaments.len() {
             let (nx, ny, nz) = (self.normal(), self.normal(), self.normal());
             if let Some(f) = self.filaments.get_mut(k) {
-                f.position_m.x += wind.x * dt + step * nx;
-                f.position_m.y += wind.y * dt + step * ny;
+                f.position_m.x += total.x + step * nx;
+                f.position_m.y += total.y + step * ny;
                 f.position_m.z = (f.position_m.z + step * nz).abs();
-                f.age_s += dt;
+                f.age_s += total_s;
+            }
+        }
+        // Releases at the end of each sub-step, carried by the rest of the wind path.
+        for i in 0..n {
+            self.release_accumulator += cfg.release_rate_hz * dt;
+            while self.release_accumulator >= 1.0 {
+                self.release_accumulator -= 1.0;
+                if self.filaments.len() >= cfg.max_filaments {
+                    self.skipped_releases += 1;
+                    continue;
+                }
+                let done = self.wind_path.get(i).copied().unwrap_or(total);
+                let rest_s = (n - 1 - i) as f64 * dt;
+                let step = (k2 * rest_s).sqrt();
+                let (nx, ny, nz) = (self.normal(), self.normal(), self.normal());
+                let s = self.source_m;
+                self.filaments.push(Filament {
+                    position_m: Point3::new(
+                        s.x + (total.x - done.x) + step * nx,
+                        s.y + (total.y - done.y) + step * ny,
+                        (s.z + step * nz).abs(),
+                    ),
+                    age_s: rest_s,
+                });
             }
         }
         let bounds = self.bounds;
         let max_age = cfg.max_age_s;
         self.filaments
             .retain(|f| f.age_s <= max_age && bounds.contains(f.position_m.x, f.position_m.y));
-        // Release new filaments at the source.
-        self.release_accumulator += cfg.release_rate_hz * dt;
-        while self.release_accumulator >= 1.0 {
-            self.release_accumulator -= 1.0;
-            if self.filaments.len() < cfg.max_filaments {
-                self.filaments.push(Filament {
-                    position_m: self.source_m,
-                    age_s: 0.0,
-                });
-            } else {
-                self.skipped_releases += 1;
-            }
-        }
     }
 
     fn rebuild_index(&mut self) {
@@ -431,9 +462,7 @@ impl ConcentrationField for FilamentModel {
         }
         let dt = dt_s / n;
         let before = self.skipped_releases;
-        for _ in 0..n as u64 {
-            self.sub_step(dt);
-        }
+        self.evolve(n as usize, dt);
         if self.skipped_releases > before {
             tracing::warn!(
                 skipped = self.skipped_releases - before,
