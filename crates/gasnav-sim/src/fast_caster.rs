@@ -25,6 +25,8 @@ use crate::obstacle::{Obstacle, Room};
 pub struct FastCaster {
     /// Per-column unit 2D direction in `map`.
     dirs: Vec<Vector2<f64>>,
+    /// Per-column horizontal distance to the wall (m).
+    walls: Vec<f64>,
 }
 
 impl FastCaster {
@@ -71,21 +73,26 @@ impl LidarCaster for FastCaster {
                 .map(|&(sa, ca)| Vector2::new(cy * ca - sy * sa, sy * ca + cy * sa)),
         );
 
-        // Background: walls, floor, ceiling.
+        // Background: walls (per column), then floor or ceiling (per channel), row by row.
         let h_room = room.height_m;
-        for (j, dir) in self.dirs.iter().enumerate() {
-            let s_wall = room.exit_distance_m(&origin, dir);
-            for (k, &(_, ce, te)) in scan.elevation.iter().enumerate() {
-                let s = if te < 0.0 {
-                    s_wall.min(z0 / -te)
-                } else if te > 0.0 {
-                    s_wall.min((h_room - z0) / te)
-                } else {
-                    s_wall
-                };
-                if let Some(r) = scan.ranges_m.get_mut(k * m + j) {
-                    *r = (s.max(0.0) / ce) as f32;
-                }
+        self.walls.clear();
+        self.walls.extend(
+            self.dirs
+                .iter()
+                .map(|dir| room.exit_distance_m(&origin, dir).max(0.0)),
+        );
+        for (row, &(_, ce, te)) in scan.ranges_m.chunks_exact_mut(m).zip(scan.elevation.iter()) {
+            let s_cap = if te < 0.0 {
+                z0 / -te
+            } else if te > 0.0 {
+                (h_room - z0) / te
+            } else {
+                f64::INFINITY
+            }
+            .max(0.0);
+            let inv_ce = 1.0 / ce;
+            for (r, &s_wall) in row.iter_mut().zip(&self.walls) {
+                *r = (s_wall.min(s_cap) * inv_ce) as f32;
             }
         }
 

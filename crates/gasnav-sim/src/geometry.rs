@@ -283,19 +283,25 @@ pub(crate) fn in_contact(
     if !corners_inside {
         return true;
     }
-    obstacles.iter().any(|o| {
-        let gap =
-            (o.pose.position() - robot.center).norm() - robot.radius_m - o.bounding_radius_m();
-        if gap > 0.0 {
-            return false;
-        }
-        let b = placed_obstacle(o);
-        let (pa, pb) = relative_pose(&robot, &b);
-        match query::intersection_test(&pa, robot.prism.shape(), &pb, b.prism.shape()) {
-            Ok(r) => r.intersecting,
-            Err(_) => true,
-        }
-    })
+    obstacles.iter().any(|o| robot_touches(&robot, o))
+}
+
+/// Whether the robot footprint at `pose` touches or overlaps obstacle `o` (walls ignored).
+pub(crate) fn robot_touches_obstacle(fp: &Footprint, pose: &Pose2, o: &Obstacle) -> bool {
+    robot_touches(&placed_robot(fp, pose), o)
+}
+
+fn robot_touches(robot: &Placed, o: &Obstacle) -> bool {
+    let gap = (o.pose.position() - robot.center).norm() - robot.radius_m - o.bounding_radius_m();
+    if gap > 0.0 {
+        return false;
+    }
+    let b = placed_obstacle(o);
+    let (pa, pb) = relative_pose(robot, &b);
+    match query::intersection_test(&pa, robot.prism.shape(), &pb, b.prism.shape()) {
+        Ok(r) => r.intersecting,
+        Err(_) => true,
+    }
 }
 
 /// Footprint distance between two obstacles (m); 0 when touching or overlapping.
@@ -307,6 +313,14 @@ pub(crate) fn obstacle_distance_m(a: &Obstacle, b: &Obstacle) -> f64 {
         return lower; // far apart: callers only compare against small gaps
     }
     flat_distance(&flat_obstacle(a), &flat_obstacle(b))
+}
+
+/// Whether two obstacle footprints touch or overlap.
+pub(crate) fn obstacles_overlap(a: &Obstacle, b: &Obstacle) -> bool {
+    let lower = (b.pose.position() - a.pose.position()).norm()
+        - a.bounding_radius_m()
+        - b.bounding_radius_m();
+    lower <= 0.0 && flat_distance(&flat_obstacle(a), &flat_obstacle(b)) <= 0.0
 }
 
 /// Distance from an obstacle's footprint to the nearest wall; negative when it pokes out (m).

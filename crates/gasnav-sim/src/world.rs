@@ -239,9 +239,7 @@ impl World {
                 .obstacles
                 .iter()
                 .enumerate()
-                .find(|(j, other)| {
-                    *j != i && geometry::obstacle_distance_m(&candidate, other) <= 0.0
-                })
+                .find(|(j, other)| *j != i && geometry::obstacles_overlap(&candidate, other))
                 .map(|(_, other)| other.pose.position());
             let hits_robot = self.robot_overlaps(&candidate);
             let Some(o) = self.obstacles.get_mut(i) else {
@@ -286,12 +284,7 @@ impl World {
     }
 
     fn robot_overlaps(&self, o: &Obstacle) -> bool {
-        geometry::in_contact(
-            &self.robot.footprint,
-            &self.pose,
-            &self.room,
-            std::slice::from_ref(o),
-        )
+        geometry::robot_touches_obstacle(&self.robot.footprint, &self.pose, o)
     }
 
     /// Distance from the robot footprint to the nearest obstacle or wall (m); 0 on contact.
