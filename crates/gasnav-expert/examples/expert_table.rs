@@ -48,6 +48,14 @@ fn experts() -> Vec<(&'static str, ExpertConfig)> {
             ExpertConfig::SurgeCast(SurgeCastConfig::default()),
         ),
         (
+            "surge-cast, threshold only (loss_ratio 0, downwind 0.1 m)",
+            ExpertConfig::SurgeCast(SurgeCastConfig {
+                loss_ratio: 0.0,
+                cast_downwind_m: 0.1,
+                ..SurgeCastConfig::default()
+            }),
+        ),
+        (
             "gradient ascent",
             ExpertConfig::Gradient(GradientConfig::default()),
         ),
@@ -65,6 +73,15 @@ fn summarise(outcomes: &[EpisodeOutcome]) -> (f64, f64, f64) {
     };
     let mean_final = outcomes.iter().map(|o| o.final_distance_m).sum::<f64>() / n;
     (rate, mean_steps, mean_final)
+}
+
+/// Mean steps of the successes, or "n/a" without any.
+fn steps(mean: f64) -> String {
+    if mean.is_nan() {
+        "n/a".to_owned()
+    } else {
+        format!("{mean:.1}")
+    }
 }
 
 fn main() -> anyhow::Result<()> {
@@ -133,10 +150,13 @@ fn main() -> anyhow::Result<()> {
         let (mr, ms, _) = summarise(&mean_plume);
         let (pr, ps, _) = summarise(&plume);
         println!(
-            "| {label} | {:.1}% | {gs:.1} | {:.1}% | {ms:.1} | {:.1}% | {ps:.1} |",
+            "| {label} | {:.1}% | {} | {:.1}% | {} | {:.1}% | {} |",
             100.0 * gr,
+            steps(gs),
             100.0 * mr,
-            100.0 * pr
+            steps(ms),
+            100.0 * pr,
+            steps(ps)
         );
     }
     println!();

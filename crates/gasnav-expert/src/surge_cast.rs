@@ -28,6 +28,13 @@ pub struct SurgeCastConfig {
     pub cast_downwind_m: f64,
     /// Slowest wind that still defines an upwind direction, m/s.
     pub min_wind_mps: f64,
+    /// Relative loss criterion, in [0, 1): the plume also counts as lost when C(t) falls below
+    /// `loss_ratio` times the highest reading of the current track (e.g. after passing the
+    /// source upwind); 0 keeps the pure threshold test.
+    pub loss_ratio: f64,
+    /// Factor in (0, 1] applied to that highest reading after every cast leg, so a long-lost
+    /// plume can be re-acquired at lower concentrations.
+    pub reference_decay: f64,
     /// Schedule hint: control steps per goal at most, steps (>= 1).
     pub max_steps_per_goal: u32,
 }
@@ -40,8 +47,10 @@ impl Default for SurgeCastConfig {
             cast_width_m: 0.4,
             cast_growth: 1.5,
             max_cast_m: 3.0,
-            cast_downwind_m: 0.1,
+            cast_downwind_m: 0.3,
             min_wind_mps: 0.01,
+            loss_ratio: 0.5,
+            reference_decay: 0.8,
             max_steps_per_goal: 40,
         }
     }
@@ -85,6 +94,21 @@ impl SurgeCastConfig {
         )?;
         check_positive("min_wind_mps", self.min_wind_mps)?;
         check_range(
+            "loss_ratio",
+            self.loss_ratio,
+            0.0,
+            1.0 - f64::EPSILON,
+            "must be in [0, 1)",
+        )?;
+        check_positive("reference_decay", self.reference_decay)?;
+        check_range(
+            "reference_decay",
+            self.reference_decay,
+            0.0,
+            1.0,
+            "must be in (0, 1]",
+        )?;
+        check_range(
             "max_steps_per_goal",
             f64::from(self.max_steps_per_goal),
             1.0,
@@ -118,7 +142,12 @@ pub enum SurgeCastPhase {
 /// STAR 54:473–482 (surge-cast; the silkworm-moth algorithm is the paper's ref. \[14\]).
 ///
 /// Upwind is `-wind / |wind|` ([`GasObservation::wind_mps`] is where the air moves to). In the
-/// plume (C(t) >= `detection_threshold`) the goal is `surge_length_m` upwind. After losing it, the
+/// plume (C(t) >= `detection_threshold` and C(t) >= `loss_ratio` times the highest reading of the
+/// track, which decays by `reference_decay` per cast leg) the goal is `surge_length_m` upwind.
+/// The relative test detects passing the source (readings fall upwind of it) and the plume edge
+/// (readings fall as the plume narrows), which the pure threshold of the classic algorithm cannot;
+/// on intermittent (filament-like) readings it mistakes every gap for a loss, so set
+/// `loss_ratio = 0` there (docs/experts.md has both). After losing it, the
 /// k-th cast leg (k = 0, 1, ...) goes `cast_width_m * cast_growth^k` (at most `max_cast_m`)
 /// crosswind, alternating sides (the first side drawn from the seed), plus `cast_downwind_m`
 /// downwind so an overshoot past the source is recovered. A new detection ends the cast.
@@ -131,6 +160,8 @@ pub struct SurgeCast {
     phase: Option<SurgeCastPhase>,
     /// +1 (left of upwind) or -1 (right) for the next cast leg.
     side: f64,
+    /// Highest reading of the current track (decayed while casting), field unit.
+    reference: f64,
 }
 
 impl SurgeCast {
@@ -145,6 +176,7 @@ impl SurgeCast {
             rng: ChaCha8Rng::seed_from_u64(seed),
             phase: None,
             side: 1.0,
+            reference: 0.0,
         };
         s.reset(seed);
         Ok(s)
@@ -171,6 +203,7 @@ impl Expert for SurgeCast {
     fn reset(&mut self, seed: u64) {
         self.rng = ChaCha8Rng::seed_from_u64(seed);
         self.phase = None;
+        self.reference = 0.0;
         self.side = if self.rng.random::<bool>() { 1.0 } else { -1.0 };
     }
 
@@ -187,7 +220,10 @@ impl Expert for SurgeCast {
         let upwind = -wind / speed;
         let crosswind = Vector2::new(-upwind.y, upwind.x);
         let cfg = self.config;
-        let (step, phase) = if obs.concentration >= cfg.detection_threshold {
+        let c = obs.concentration;
+        let in_plume = c >= cfg.detection_threshold && c >= cfg.loss_ratio * self.reference;
+        let (step, phase) = if in_plume {
+            self.reference = self.reference.max(c);
             (upwind * cfg.surge_length_m, SurgeCastPhase::Surge)
         } else {
             let leg = match self.phase {
@@ -199,6 +235,7 @@ impl Expert for SurgeCast {
             // The first leg goes one width to a side; later legs cross back over the start.
             let step = crosswind * (self.side * length) - upwind * cfg.cast_downwind_m;
             self.side = -self.side;
+            self.reference *= cfg.reference_decay;
             (step, SurgeCastPhase::Cast { leg })
         };
         self.phase = Some(phase);
@@ -235,7 +272,7 @@ mod tests {
         assert!(g0.y * g1.y < 0.0, "legs alternate sides");
         assert_relative_eq!(g0.y.abs(), 0.4, epsilon = 1e-12);
         assert_relative_eq!(g1.y.abs(), 0.6, epsilon = 1e-12);
-        assert_relative_eq!(g0.x, 0.1, epsilon = 1e-12);
+        assert_relative_eq!(g0.x, 0.3, epsilon = 1e-12);
     }
 
     #[test]
