@@ -9,6 +9,7 @@
 //!   [`ImportedField`] (CFD exports from JSON or CSV).
 //! - Sensors: [`IdealSensor`], [`MoxSensor`] (TGS2620-like), [`SensorRing`] (the paper's
 //!   N samples `C_e` at radius `L_c` around the robot).
+//! - [`PlumeModelConfig`]: pick and parameterise a model from TOML, build it per scene.
 //!
 //! # Use in a search episode
 //! Build the field once per episode (the grid solver: keep one [`GridSolver`] per grid size
@@ -25,6 +26,7 @@ mod grid;
 mod grid_solver;
 mod imported;
 mod imported_csv;
+mod model;
 mod ring;
 mod sensor;
 mod wind_plume;
@@ -36,6 +38,7 @@ pub use gaussian::{GaussianSourceConfig, IsotropicGaussian};
 pub use grid::{Grid2, ObstacleMask};
 pub use grid_solver::{Boundary, GridPlume, GridPlumeConfig, GridSolver, MassBalance};
 pub use imported::{FieldFile, ImportedField, OutsidePolicy};
+pub use model::{BoxedField, GridModelConfig, PlumeModelConfig};
 pub use ring::{RingSample, SensorRing, SensorRingConfig, wrap_angle};
 pub use sensor::{IdealSensor, MoxConfig, MoxReading, MoxSensor};
 pub use wind_plume::{
