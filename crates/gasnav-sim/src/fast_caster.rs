@@ -114,12 +114,13 @@ impl LidarCaster for FastCaster {
                 (lo, ((hi - lo + 1).max(0) as usize).min(m))
             };
             let h = o.height_m;
+            let yaw_sc = o.pose.yaw_rad.sin_cos();
             for step in 0..count {
                 let j = (j_lo + step as i64).rem_euclid(m as i64) as usize;
                 let Some(dir) = self.dirs.get(j) else {
                     continue;
                 };
-                let Some((t_in, t_out)) = o.ray_interval(&origin, dir) else {
+                let Some((t_in, t_out)) = o.ray_interval_with(yaw_sc, &origin, dir) else {
                     continue;
                 };
                 let s_in = t_in.max(0.0);

@@ -225,8 +225,19 @@ impl Obstacle {
     /// Entry and exit distances of the 2D ray `origin + t dir` (`dir` a unit vector) through the
     /// footprint, with `t_exit > max(t_entry, 0)`, or `None` when the ray misses.
     #[must_use]
+    #[cfg(test)]
     pub(crate) fn ray_interval(
         &self,
+        origin: &Point2<f64>,
+        dir: &Vector2<f64>,
+    ) -> Option<(f64, f64)> {
+        self.ray_interval_with(self.pose.yaw_rad.sin_cos(), origin, dir)
+    }
+
+    /// [`Obstacle::ray_interval`] with the yaw's `(sin, cos)` precomputed.
+    pub(crate) fn ray_interval_with(
+        &self,
+        (s, c): (f64, f64),
         origin: &Point2<f64>,
         dir: &Vector2<f64>,
     ) -> Option<(f64, f64)> {
@@ -244,7 +255,7 @@ impl Obstacle {
                 (t1 > 0.0).then_some((t0, t1))
             }
             ObstacleShape::Box { half_x_m, half_y_m } => {
-                let (s, c) = self.pose.yaw_rad.sin_cos();
+                // (s, c) given by the caller
                 let o = [c * d.x + s * d.y, -s * d.x + c * d.y];
                 let v = [c * dir.x + s * dir.y, -s * dir.x + c * dir.y];
                 let h = [half_x_m, half_y_m];
