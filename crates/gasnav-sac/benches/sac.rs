@@ -21,7 +21,9 @@ const SPEC: ObservationSpec = ObservationSpec {
 fn batch(rng: &mut ChaCha8Rng) -> Batch {
     let mut rb = ReplayBuffer::new(SPEC, 400).unwrap();
     let frame = |rng: &mut ChaCha8Rng| -> Vec<f32> {
-        (0..SPEC.frame_len()).map(|_| rng.random_range(0.0f32..1.0)).collect()
+        (0..SPEC.frame_len())
+            .map(|_| rng.random_range(0.0f32..1.0))
+            .collect()
     };
     for _ in 0..4 {
         rb.start_episode(&frame(rng)).unwrap();
@@ -75,6 +77,62 @@ fn bench_update(c: &mut Criterion) {
     g.finish();
 }
 
+/// Process CPU seconds (user + system) from /proc/self/stat, Linux only.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let rest = stat.rsplit_once(')')?.1;
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+/// CPU time per update with `threads = 1`: independent of other processes'
+/// load (unlike criterion's wall time). Set `GASNAV_SAC_CPU_PROBE=1` to run.
+fn cpu_probe(_c: &mut Criterion) {
+    if std::env::var("GASNAV_SAC_CPU_PROBE").is_err() {
+        return;
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let b = batch(&mut rng);
+    for (name, net) in [
+        ("default", NetworkConfig::default()),
+        ("reference_h128", NetworkConfig::reference(128)),
+        ("reference_h256", NetworkConfig::reference(256)),
+        ("reference_h1024", NetworkConfig::reference(1024)),
+    ] {
+        for variant in [SacVariant::Paper, SacVariant::Modern] {
+            let config = SacConfig {
+                variant,
+                network: net.clone(),
+                ..SacConfig::default()
+            };
+            let mut agent = SacAgent::new(config, SPEC, 4, &mut rng).unwrap();
+            agent.update(&b).unwrap();
+            let reps = 20;
+            let (t0, w0) = (cpu_seconds().unwrap_or(0.0), std::time::Instant::now());
+            for _ in 0..reps {
+                black_box(agent.update(&b).unwrap());
+            }
+            let cpu = (cpu_seconds().unwrap_or(0.0) - t0) / f64::from(reps);
+            let wall = w0.elapsed().as_secs_f64() / f64::from(reps);
+            // Forwards: 4 (paper) or 6 (modern); three backward passes at ~2x a forward.
+            let passes = if variant == SacVariant::Paper {
+                10.0
+            } else {
+                12.0
+            };
+            let flop = 2.0 * passes * 32.0 * agent.actor().macs_per_sample() as f64;
+            eprintln!(
+                "cpu_probe {name}/{variant:?}: {:.1} ms CPU/update ({:.1} ms wall), {:.2} GFLOP, {:.1} GFLOP/s per CPU-second",
+                cpu * 1e3,
+                wall * 1e3,
+                flop / 1e9,
+                flop / cpu / 1e9
+            );
+        }
+    }
+}
+
 fn bench_inference(c: &mut Criterion) {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut g = c.benchmark_group("actor_inference");
@@ -99,5 +157,5 @@ fn bench_inference(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_update, bench_inference);
+criterion_group!(benches, cpu_probe, bench_update, bench_inference);
 criterion_main!(benches);

@@ -222,3 +222,46 @@ mod tests {
         }
     }
 }
+
+#[cfg(test)]
+mod perf {
+    use super::*;
+
+    /// Manual timing probe: `cargo test --release -p gasnav-sac --lib gemm_shapes -- --ignored --nocapture`.
+    #[test]
+    #[ignore = "timing probe, not a test"]
+    fn gemm_shapes() {
+        let shapes = [
+            (96, 2880, 512),
+            (512, 96, 2880),
+            (96, 512, 2880),
+            (8640, 288, 32),
+            (32, 8640, 288),
+            (8640, 32, 288),
+        ];
+        for &(m, k, n) in &shapes {
+            let a = vec![0.5f32; m * k];
+            let b = vec![0.25f32; k * n];
+            let mut c = vec![0.0f32; m * n];
+            for (name, oa, ob) in [
+                ("nn", Op::n(&a), Op::n(&b)),
+                ("nt", Op::n(&a), Op::t(&b)),
+                ("tn", Op::t(&a), Op::n(&b)),
+            ] {
+                for threads in [1, 2] {
+                    let t0 = std::time::Instant::now();
+                    let reps = 10;
+                    for _ in 0..reps {
+                        gemm(&mut c, 0, false, oa, ob, m, k, n, threads);
+                    }
+                    let dt = t0.elapsed().as_secs_f64() / f64::from(reps);
+                    eprintln!(
+                        "{m}x{k}x{n} {name} t{threads}: {:.3} ms, {:.1} GFLOP/s",
+                        dt * 1e3,
+                        2.0 * (m * k * n) as f64 / dt / 1e9
+                    );
+                }
+            }
+        }
+    }
+}

@@ -17,6 +17,13 @@ fn sigmoid(x: f32) -> f32 {
     1.0 / (1.0 + (-x).exp())
 }
 
+/// `tanh(x) = 1 - 2 / (exp(2x) + 1)`: one `expf` instead of libm's slower
+/// `tanhf` (which dominated small-network profiles); saturates to +-1
+/// exactly, absolute error ~1e-7.
+fn tanh(x: f32) -> f32 {
+    1.0 - 2.0 / ((2.0 * x).exp() + 1.0)
+}
+
 /// LSTM layer with its per-step caches.
 #[derive(Debug, Clone)]
 pub(crate) struct Lstm {
@@ -203,7 +210,7 @@ impl Lstm {
                 for j in 0..hd {
                     let i = sigmoid(a[j]);
                     let f = sigmoid(a[hd + j]);
-                    let gg = a[2 * hd + j].tanh();
+                    let gg = tanh(a[2 * hd + j]);
                     let o = sigmoid(a[3 * hd + j]);
                     a[j] = i;
                     a[hd + j] = f;
@@ -212,7 +219,7 @@ impl Lstm {
                     let k = b * hd + j;
                     let c = f * c_prev[k] + i * gg;
                     c_next[k] = c;
-                    let t = c.tanh();
+                    let t = tanh(c);
                     tc[k] = t;
                     h_next[k] = o * t;
                 }
@@ -356,6 +363,17 @@ mod tests {
     }
 
     #[test]
+    fn fast_tanh_is_accurate_and_saturates() {
+        for i in -2000..=2000 {
+            let x = i as f32 * 0.01;
+            assert!((tanh(x) - x.tanh()).abs() < 3e-7, "{x}");
+        }
+        assert_eq!(tanh(100.0), 1.0);
+        assert_eq!(tanh(-100.0), -1.0);
+        assert_eq!(tanh(f32::INFINITY), 1.0);
+    }
+
+    #[test]
     fn single_step_matches_closed_form() {
         // One step from zero state: h = o * tanh(i * g) with the projections only.
         let mut rng = ChaCha8Rng::seed_from_u64(2);
@@ -373,6 +391,7 @@ mod tests {
         };
         let i = sigmoid(pre(0));
         let g = pre(2).tanh();
+        assert!((tanh(pre(2)) - g).abs() < 1e-6);
         let o = sigmoid(pre(3));
         assert!((out[0] - o * (i * g).tanh()).abs() < 1e-6);
     }

@@ -17,7 +17,7 @@ use rand::Rng;
 
 /// Architecture shared by the actor and the critics (their output sizes differ).
 #[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, default)]
 pub struct NetworkConfig {
     /// Main-path convolutions, each followed by ReLU; empty = frames are fed to the LSTM as they are.
     pub convs: Vec<ConvSpec>,

@@ -1,5 +1,9 @@
 //! Whole-network gradients, cached inference, and preset shapes.
-#![allow(clippy::unwrap_used, clippy::needless_range_loop, reason = "test helpers outside #[test] functions")]
+#![allow(
+    clippy::unwrap_used,
+    clippy::needless_range_loop,
+    reason = "test helpers outside #[test] functions"
+)]
 
 use gasnav_sac::{
     ConvSpec, Network, NetworkConfig, ObservationSpec, Policy, Residual, SacError, softmax_rows,
