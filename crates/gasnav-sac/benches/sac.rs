@@ -45,7 +45,10 @@ fn bench_update(c: &mut Criterion) {
         .ok()
         .and_then(|v| v.parse().ok())
         .unwrap_or(2);
-    let mut cases = vec![("default", NetworkConfig::default())];
+    let mut cases = vec![
+        ("lite", NetworkConfig::lite()),
+        ("default", NetworkConfig::default()),
+    ];
     for h in [128, 256, 1024] {
         cases.push((
             match h {
@@ -95,6 +98,7 @@ fn cpu_probe(_c: &mut Criterion) {
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let b = batch(&mut rng);
     for (name, net) in [
+        ("lite", NetworkConfig::lite()),
         ("default", NetworkConfig::default()),
         ("reference_h128", NetworkConfig::reference(128)),
         ("reference_h256", NetworkConfig::reference(256)),
@@ -137,6 +141,13 @@ fn bench_inference(c: &mut Criterion) {
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     let mut g = c.benchmark_group("actor_inference");
     for (name, cfg) in [
+        (
+            "lite",
+            SacConfig {
+                network: NetworkConfig::lite(),
+                ..SacConfig::default()
+            },
+        ),
         ("default", SacConfig::default()),
         ("paper", SacConfig::paper()),
     ] {

@@ -89,6 +89,19 @@ impl NetworkConfig {
         }
     }
 
+    /// A lighter preset for tight training budgets (about 4x fewer
+    /// multiply-adds than the default): the reference layout with 8/16/16
+    /// channels (feature 16 x 3 x 30 = 1440 for 2x16x180), LSTM 64, heads 128-64.
+    #[must_use]
+    pub fn lite() -> Self {
+        let mut c = Self::reference(64);
+        for (spec, ch) in c.convs.iter_mut().zip([8, 16, 16]) {
+            spec.out_channels = ch;
+        }
+        c.head_hidden = vec![128, 64];
+        c
+    }
+
     /// A small preset for flat observations or tests: no CNN, the given LSTM and heads.
     #[must_use]
     pub fn flat(lstm_hidden: usize, head_hidden: Vec<usize>) -> Self {

@@ -148,6 +148,8 @@ fn paper_preset_fits_16_rows_and_rejects_what_table_i_cannot_fit() {
     assert!(matches!(err, SacError::InvalidShape(_)), "{err}");
     let net = Network::new(&NetworkConfig::default(), spec(16, 180), 4, "a", &mut rng).unwrap();
     assert_eq!(net.feature_len(), 2880);
+    let net = Network::new(&NetworkConfig::lite(), spec(16, 180), 4, "a", &mut rng).unwrap();
+    assert_eq!(net.feature_len(), 1440);
 }
 
 #[test]
