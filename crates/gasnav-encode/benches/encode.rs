@@ -1,4 +1,5 @@
-//! Encoding a full 16 x 1800 VLP-16 scan into E (M = 360 and M = 1800), and K.
+//! Encoding a full 16 x 1800 VLP-16 scan into E (M = 360 and M = 1800) from points and from the
+//! organised ranges, and K.
 
 #![allow(
     clippy::unwrap_used,
@@ -9,7 +10,9 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use gasnav_encode::{GuidanceConfig, GuidanceEncoder, RangeImageConfig, RangeImageEncoder};
+use gasnav_encode::{
+    GuidanceConfig, GuidanceEncoder, OrganizedScanGeometry, RangeImageConfig, RangeImageEncoder,
+};
 use nalgebra::{Point2, Point3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -33,8 +36,21 @@ fn scan() -> Vec<Point3<f32>> {
     points
 }
 
+/// The same kind of scan organised `[channel][column]`, every 13th beam without a return.
+fn organised_scan() -> Vec<f32> {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    (0..16 * 1800)
+        .map(|beam| {
+            let r: f32 = rng.random_range(0.5..10.0);
+            if beam % 13 == 0 { f32::NAN } else { r }
+        })
+        .collect()
+}
+
 fn bench(c: &mut Criterion) {
     let points = scan();
+    let ranges = organised_scan();
+    let geometry = OrganizedScanGeometry::default();
     for columns in [360, 1800] {
         let enc = RangeImageEncoder::new(RangeImageConfig {
             columns,
@@ -44,6 +60,12 @@ fn bench(c: &mut Criterion) {
         let mut image = vec![0.0; enc.image_len()];
         c.bench_function(&format!("range_image_16x1800_points_M{columns}"), |b| {
             b.iter(|| enc.encode(black_box(&points), &mut image).unwrap())
+        });
+        c.bench_function(&format!("range_image_16x1800_organized_M{columns}"), |b| {
+            b.iter(|| {
+                enc.encode_organized(black_box(&ranges), &geometry, &mut image)
+                    .unwrap()
+            })
         });
     }
     let enc = GuidanceEncoder::new(
@@ -63,5 +85,65 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+/// Process CPU seconds (user + system) from /proc/self/stat (Linux; clock ticks of 10 ms).
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let rest = stat.rsplit_once(')')?.1;
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+/// CPU time per call of `f`, over at least one CPU second: unlike criterion's wall time it
+/// does not count the time other processes hold the core.
+fn cpu_per_call(mut f: impl FnMut()) -> Option<f64> {
+    let start = cpu_seconds()?;
+    let mut calls = 0_u64;
+    loop {
+        for _ in 0..100 {
+            f();
+        }
+        calls += 100;
+        let spent = cpu_seconds()? - start;
+        if spent >= 1.0 {
+            return Some(spent / calls as f64);
+        }
+    }
+}
+
+/// `GASNAV_CPU_PROBE=1`: also print CPU µs per call (load-independent, unlike wall time).
+fn cpu_probe(_c: &mut Criterion) {
+    if std::env::var("GASNAV_CPU_PROBE").is_err() {
+        return;
+    }
+    let points = scan();
+    let ranges = organised_scan();
+    let geometry = OrganizedScanGeometry::default();
+    for columns in [360, 1800] {
+        let enc = RangeImageEncoder::new(RangeImageConfig {
+            columns,
+            ..Default::default()
+        })
+        .unwrap();
+        let mut image = vec![0.0; enc.image_len()];
+        let points_s = cpu_per_call(|| {
+            black_box(enc.encode(black_box(&points), &mut image).unwrap());
+        });
+        let organized_s = cpu_per_call(|| {
+            black_box(
+                enc.encode_organized(black_box(&ranges), &geometry, &mut image)
+                    .unwrap(),
+            );
+        });
+        if let (Some(p), Some(o)) = (points_s, organized_s) {
+            eprintln!(
+                "cpu_probe range_image_16x1800 M{columns}: points {:.1} µs CPU/call, organized {:.1} µs CPU/call",
+                p * 1e6,
+                o * 1e6
+            );
+        }
+    }
+}
+
+criterion_group!(benches, cpu_probe, bench);
 criterion_main!(benches);

@@ -2,6 +2,8 @@
 //!
 //! # Contents
 //! - [`RangeImageEncoder`]: LiDAR points (velodyne frame) to the range image E (Eq. 3–5).
+//! - [`RangeImageEncoder::encode_organized`]: the same image E from an organised scan (ranges
+//!   per ring and azimuth column, [`OrganizedScanGeometry`]), without per-point trigonometry.
 //! - [`GuidanceEncoder`]: robot pose + local goal to the guidance image K (Eq. 6–8).
 //! - [`ConcentrationImageEncoder`]: ring concentration samples to an image (the "Raw Data" baseline).
 //! - [`FrameEncoder`]: E and K as one two-channel frame.
@@ -18,6 +20,7 @@ mod concentration;
 mod error;
 mod frame;
 mod guidance;
+mod organized;
 mod range_image;
 mod stack;
 
@@ -27,5 +30,6 @@ pub use concentration::{ConcentrationImageConfig, ConcentrationImageEncoder};
 pub use error::{EncodeError, Result};
 pub use frame::FrameEncoder;
 pub use guidance::{GuidanceConfig, GuidanceEncoder, GuidanceInfo};
+pub use organized::{MAX_ORGANIZED_CHANNELS, OrganizedScanGeometry};
 pub use range_image::{Pixel, RangeImageConfig, RangeImageEncoder, RangeImageStats};
 pub use stack::FrameStack;

@@ -370,13 +370,25 @@ impl RangeImageEncoder {
                 }
             }
         }
+        Ok(self.finish(image, points.len(), used, farthest))
+    }
+
+    /// Fill rule and normalisation shared by every encoding path: pixels still
+    /// at `+inf` take the farthest used range (or `max_range_m` when `used == 0`),
+    /// then everything is divided by `max_range_m` if the config says so.
+    pub(crate) fn finish(
+        &self,
+        image: &mut [f32],
+        points_in: usize,
+        used: usize,
+        farthest: f32,
+    ) -> RangeImageStats {
         let fill = if used > 0 { farthest } else { self.max_range };
         let mut empty = 0_usize;
         for pixel in image.iter_mut() {
-            if *pixel == f32::INFINITY {
-                *pixel = fill;
-                empty += 1;
-            }
+            let is_empty = *pixel == f32::INFINITY;
+            *pixel = if is_empty { fill } else { *pixel };
+            empty += usize::from(is_empty);
         }
         if self.config.normalise {
             let scale = 1.0 / self.max_range;
@@ -384,12 +396,17 @@ impl RangeImageEncoder {
                 *pixel *= scale;
             }
         }
-        Ok(RangeImageStats {
-            points_in: points.len(),
+        RangeImageStats {
+            points_in,
             points_used: used,
             empty_pixels: empty,
             fill_range_m: fill,
-        })
+        }
+    }
+
+    /// Lower and upper range limits in metres, as the point path compares them.
+    pub(crate) fn range_limits(&self) -> (f32, f32) {
+        (self.min_range, self.max_range)
     }
 }
 
