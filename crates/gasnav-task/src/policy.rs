@@ -11,7 +11,7 @@ use crate::error::{Result, TaskError};
 use crate::info::StepInfo;
 use crate::vfh::wrap_angle;
 use gasnav_sac::{Environment, ObservationSpec};
-use gasnav_sim::Action;
+use gasnav_sim::{Action, RobotModel};
 use nalgebra::{Isometry3, Point3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -30,6 +30,8 @@ pub struct PolicyInput<'a> {
     pub scan: &'a [Point3<f32>],
     /// The LiDAR mount `base_footprint_from_velodyne` (z = height above the floor).
     pub lidar_mount: &'a Isometry3<f64>,
+    /// The robot (footprint, wheels).
+    pub robot: &'a RobotModel,
 }
 
 impl<'a> PolicyInput<'a> {
@@ -47,6 +49,7 @@ impl<'a> PolicyInput<'a> {
             info: env.info(),
             scan: env.scan_points(),
             lidar_mount: env.lidar_mount(),
+            robot: env.robot(),
         })
     }
 

@@ -5,13 +5,23 @@
 //! free the robot turns toward it and drives forward once aligned (within
 //! `align_tolerance_rad`); if it is blocked VFH+ picks the cheapest free valley direction and
 //! the robot steers there instead. With every sector blocked the robot turns left in place
-//! until a direction opens. The four actions are the only outputs.
+//! until a direction opens.
+//!
+//! **Swept-footprint check.** Turning pivots about a wheel, so the back of the Burger's
+//! footprint sweeps up to ~0.28 m from the axle centre; VFH+'s circular robot does not see
+//! that. Before an action is taken, the footprint (from the robot model, grown by
+//! `safety_margin_m`) is moved along that action's unicycle arc for `safety_horizon_s` and
+//! tested against the scan's band points; an unsafe action is replaced by the next preference
+//! (the chosen turn, the other turn, forward), and by `Stop` when none is safe.
 
 use crate::error::Result;
 use crate::policy::{Policy, PolicyInput, steer_toward};
 use crate::vfh::{Vfh, VfhConfig, VfhDecision};
-use gasnav_sim::Action;
-use nalgebra::Vector3;
+use gasnav_sim::{Action, BodyVelocity, Pose2, RobotModel, integrate_unicycle};
+use nalgebra::{Point2, Vector3};
+
+/// Sub-steps of the swept-footprint check per look-ahead.
+const SWEEP_STEPS: usize = 6;
 
 /// VFH+ navigator following the local goal (the Tradition baseline).
 #[derive(Debug, Clone)]
@@ -20,6 +30,7 @@ pub struct TraditionPolicy {
     /// Largest heading error at which the robot drives forward, rad.
     align_tolerance_rad: f64,
     last: Option<VfhDecision>,
+    near_points: Vec<Point2<f64>>,
 }
 
 impl TraditionPolicy {
@@ -32,6 +43,7 @@ impl TraditionPolicy {
             vfh: Vfh::new(config)?,
             align_tolerance_rad: 0.15,
             last: None,
+            near_points: Vec::new(),
         })
     }
 
@@ -39,6 +51,53 @@ impl TraditionPolicy {
     #[must_use]
     pub const fn last_decision(&self) -> Option<&VfhDecision> {
         self.last.as_ref()
+    }
+
+    /// Collects the band points within reach of the swept footprint, `base_footprint` frame.
+    fn collect_near_points(&mut self, input: &PolicyInput<'_>, reach_m: f64) {
+        let c = self.vfh.config();
+        let t = input.lidar_mount.translation.vector;
+        let reach2 = reach_m * reach_m;
+        self.near_points.clear();
+        for p in input.scan {
+            let (x, y, z) = (
+                f64::from(p.x) + t.x,
+                f64::from(p.y) + t.y,
+                f64::from(p.z) + t.z,
+            );
+            if z >= c.band_min_m && z <= c.band_max_m && x * x + y * y <= reach2 {
+                self.near_points.push(Point2::new(x, y));
+            }
+        }
+    }
+
+    /// `true` when `action` keeps the grown footprint clear of every near point.
+    fn is_safe(&self, action: Action, robot: &RobotModel) -> bool {
+        let c = self.vfh.config();
+        let f = &robot.footprint;
+        let m = c.safety_margin_m;
+        let vel = BodyVelocity::from_wheels(robot, action.wheel_speeds());
+        let start = Pose2::new(0.0, 0.0, 0.0);
+        for k in 0..=SWEEP_STEPS {
+            let t = c.safety_horizon_s * k as f64 / SWEEP_STEPS as f64;
+            let pose = integrate_unicycle(&start, vel, t);
+            let (s, co) = pose.yaw_rad.sin_cos();
+            for p in &self.near_points {
+                let (dx, dy) = (p.x - pose.x_m, p.y - pose.y_m);
+                let (qx, qy) = (co * dx + s * dy, -s * dx + co * dy);
+                if qx >= f.min_x_m - m
+                    && qx <= f.max_x_m + m
+                    && qy >= f.min_y_m - m
+                    && qy <= f.max_y_m + m
+                {
+                    return false;
+                }
+            }
+            if action == Action::Stop {
+                break;
+            }
+        }
+        true
     }
 }
 
@@ -60,22 +119,45 @@ impl Policy for TraditionPolicy {
             input.goal_bearing_rad(),
         );
         self.last = Some(decision);
-        Ok(match decision.direction_rad {
+        let turn_toward = |d: f64| {
+            if d >= 0.0 {
+                Action::TurnLeft
+            } else {
+                Action::TurnRight
+            }
+        };
+        let preferred = match decision.direction_rad {
             None => Action::TurnLeft,
             Some(d) => {
                 let a = steer_toward(d, self.align_tolerance_rad);
                 if a == Action::Forward && !decision.ahead_free {
                     // Aligned with a free direction but the sector straight ahead is blocked:
                     // keep turning toward the chosen side instead of driving into it.
-                    if d >= 0.0 {
-                        Action::TurnLeft
-                    } else {
-                        Action::TurnRight
-                    }
+                    turn_toward(d)
                 } else {
                     a
                 }
             }
-        })
+        };
+        let side = decision.direction_rad.unwrap_or(1.0);
+        let first_turn = turn_toward(side);
+        let other_turn = if first_turn == Action::TurnLeft {
+            Action::TurnRight
+        } else {
+            Action::TurnLeft
+        };
+        // Farthest a footprint point can travel in the look-ahead: its radius plus the arc.
+        let f = &input.robot.footprint;
+        let c = self.vfh.config();
+        let v_max = input.robot.wheel_radius_m * 5.0;
+        let reach =
+            2.0 * f.circumscribed_radius_m() + v_max * c.safety_horizon_s + c.safety_margin_m;
+        self.collect_near_points(input, reach);
+        for action in [preferred, first_turn, other_turn, Action::Forward] {
+            if self.is_safe(action, input.robot) {
+                return Ok(action);
+            }
+        }
+        Ok(Action::Stop)
     }
 }

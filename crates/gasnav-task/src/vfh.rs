@@ -61,6 +61,12 @@ pub struct VfhConfig {
     pub mu_heading: f64,
     /// Cost weight of the distance to the previously chosen direction.
     pub mu_previous: f64,
+    /// Look-ahead of the swept-footprint check of the Tradition navigator, s: an action is
+    /// unsafe when the footprint, moved by it for this long, comes within `safety_margin_m` of
+    /// a scan point in the band.
+    pub safety_horizon_s: f64,
+    /// Margin added around the footprint in the swept-footprint check, m.
+    pub safety_margin_m: f64,
 }
 
 impl Default for VfhConfig {
@@ -79,6 +85,8 @@ impl Default for VfhConfig {
             mu_target: 5.0,
             mu_heading: 2.0,
             mu_previous: 2.0,
+            safety_horizon_s: 1.0,
+            safety_margin_m: 0.03,
         }
     }
 }
@@ -114,6 +122,8 @@ impl VfhConfig {
             ("vfh.mu_target", self.mu_target),
             ("vfh.mu_heading", self.mu_heading),
             ("vfh.mu_previous", self.mu_previous),
+            ("vfh.safety_horizon_s", self.safety_horizon_s),
+            ("vfh.safety_margin_m", self.safety_margin_m),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return bad(field, "must be finite and non-negative");

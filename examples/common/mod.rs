@@ -1,0 +1,174 @@
+//! Shared helpers of the examples: method names -> policies, and task state -> recording types.
+
+#![allow(dead_code, reason = "each example uses a subset of the helpers")]
+
+use anyhow::{Context, Result, bail};
+use gasnav::record::{self, ConcentrationGrid, Event, EventKind, GasReadings, StepRecord};
+use gasnav::sac::{ActionSelection, Environment, NetworkConfig};
+use gasnav::sim::{ObstacleShape, World};
+use gasnav::task::{
+    EpisodeOutcome, GasSearchEnv, GreedyPolicy, Policy, RandomPolicy, SacPolicy, TaskConfig,
+    TraditionPolicy,
+};
+use nalgebra::{Point2, Point3, Vector3};
+use std::path::{Path, PathBuf};
+
+/// Where a shipped trained policy lives (issue 9): `actor.safetensors` (a gasnav-sac actor
+/// checkpoint), `network.json` (its `NetworkConfig`) and optionally `task.toml` (the task it was
+/// trained on, for the image shape).
+pub(crate) fn shipped_policy_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets")
+        .join("policy")
+}
+
+/// A shipped policy, if one exists.
+pub(crate) fn shipped_policy() -> Option<PathBuf> {
+    let dir = shipped_policy_dir();
+    (dir.join("actor.safetensors").is_file() && dir.join("network.json").is_file()).then_some(dir)
+}
+
+/// Builds the policy called `method` (`tradition`, `greedy`, `random`, or `sac`, which loads the
+/// actor from `checkpoint_dir`).
+pub(crate) fn make_policy(
+    method: &str,
+    config: &TaskConfig,
+    checkpoint_dir: Option<&Path>,
+) -> Result<Box<dyn Policy + Send>> {
+    Ok(match method {
+        "tradition" => Box::new(TraditionPolicy::new(config.vfh.clone())?),
+        "greedy" => Box::new(GreedyPolicy::default()),
+        "random" => Box::new(RandomPolicy::new()),
+        "sac" => {
+            let dir = checkpoint_dir.context("method `sac` needs a checkpoint directory")?;
+            let network: NetworkConfig = serde_json::from_str(
+                &std::fs::read_to_string(dir.join("network.json"))
+                    .with_context(|| format!("reading {}/network.json", dir.display()))?,
+            )?;
+            let spec = GasSearchEnv::new(config.clone())?.spec();
+            Box::new(SacPolicy::load(
+                "sac",
+                &dir.join("actor.safetensors"),
+                &network,
+                spec,
+                ActionSelection::Greedy,
+            )?)
+        }
+        other => bail!("unknown method `{other}` (tradition, greedy, random, sac)"),
+    })
+}
+
+/// The recording's obstacles for the world's current state.
+pub(crate) fn obstacles(world: &World) -> Vec<record::Obstacle> {
+    world
+        .obstacles()
+        .iter()
+        .map(|o| match o.shape {
+            ObstacleShape::Box { half_x_m, half_y_m } => record::Obstacle::floor_box(
+                o.pose.position(),
+                Vector3::new(2.0 * half_x_m, 2.0 * half_y_m, o.height_m),
+                o.pose.yaw_rad,
+            ),
+            ObstacleShape::Cylinder { radius_m } => {
+                record::Obstacle::floor_cylinder(o.pose.position(), radius_m, o.height_m)
+            }
+        })
+        .collect()
+}
+
+/// The concentration map of the env's field over the room at `resolution_m` (`None` without gas).
+pub(crate) fn concentration_grid(
+    env: &GasSearchEnv,
+    resolution_m: f64,
+) -> Result<Option<ConcentrationGrid>> {
+    let (Some(world), Some(field)) = (env.world(), env.field()) else {
+        return Ok(None);
+    };
+    let room = world.room();
+    let min = room.min();
+    let width = (room.size_x_m / resolution_m).ceil() as u32;
+    let height = (room.size_y_m / resolution_m).ceil() as u32;
+    let z = env.config().sensors.height_m;
+    Ok(Some(ConcentrationGrid::sample(
+        min,
+        resolution_m,
+        width,
+        height,
+        |p| field.concentration(&Point3::new(p.x, p.y, z)),
+    )?))
+}
+
+/// One step record from the env's state (call after reset and after every step).
+pub(crate) fn step_record(env: &GasSearchEnv, with_cloud: bool) -> StepRecord {
+    let info = env.info();
+    let pose = record::Pose2::new(info.pose.x_m, info.pose.y_m, info.pose.yaw_rad);
+    let mut step = StepRecord::new(info.step, info.time_s, pose);
+    if with_cloud {
+        step.cloud_velodyne = env.scan_points().to_vec();
+    }
+    if let Some(world) = env.world() {
+        step.obstacles = obstacles(world);
+    }
+    step.local_goal_m = Some(info.goal);
+    step.gas = GasReadings {
+        at_robot: info.concentration,
+        ring: info
+            .ring
+            .iter()
+            .map(|r| record::RingSample {
+                position_m: r.position,
+                concentration: r.concentration,
+            })
+            .collect(),
+        wind_m_s: None,
+    };
+    if let Some(t) = info.reward {
+        for (k, v) in [
+            ("yaw", t.yaw),
+            ("obstacle", t.obstacle),
+            ("guide", t.guide),
+            ("step", t.step),
+            ("total", t.total),
+        ] {
+            step.reward.insert(k.to_owned(), v);
+        }
+    }
+    step.reward
+        .insert("clearance_m".to_owned(), info.clearance_m);
+    if info.goal_changed {
+        step.events.push(Event::new(
+            EventKind::GoalChange,
+            format!("local goal ({:.2}, {:.2}) m", info.goal.x, info.goal.y),
+        ));
+    }
+    match info.outcome {
+        Some(EpisodeOutcome::Success) => step.events.push(Event::new(
+            EventKind::Success,
+            format!("source reached after {} steps", info.step),
+        )),
+        Some(EpisodeOutcome::Collision) => step
+            .events
+            .push(Event::new(EventKind::Collision, "collision")),
+        Some(EpisodeOutcome::Timeout) => step
+            .events
+            .push(Event::new(EventKind::Timeout, "step limit reached")),
+        None => {}
+    }
+    step
+}
+
+/// Episode metadata for the env's current episode.
+pub(crate) fn episode_meta(env: &GasSearchEnv, episode: u32) -> record::EpisodeMeta {
+    let info = env.info();
+    let source: Point2<f64> = info.source;
+    let mut meta = record::EpisodeMeta::new(
+        episode,
+        info.episode_seed,
+        env.config().name.clone(),
+        env.config().world.control_period_s,
+        Point3::new(source.x, source.y, env.config().sensors.height_m),
+    );
+    meta.base_link_from_velodyne = *env.lidar_mount();
+    meta.robot_radius_m = env.robot().footprint.circumscribed_radius_m();
+    meta
+}

@@ -1,0 +1,172 @@
+//! SNR, CR and NT of chosen methods on chosen presets, as the paper's Table II or III.
+//!
+//! ```sh
+//! # Table III rows of Tradition and the random floor, 5 seeds x 100 episodes:
+//! cargo run --release --example evaluate -- --methods tradition,random --seeds 5 --episodes 100
+//! # Table II (navigation only) for greedy on two presets:
+//! cargo run --release --example evaluate -- --table ii --methods greedy --presets sr-4x4-10,sr-8x8-40
+//! ```
+//! Writes `episodes.csv` (one line per episode) and `table.md` into `--out`.
+#![allow(clippy::print_stdout, reason = "an example reports on stdout")]
+
+mod common;
+
+use anyhow::{Context, Result};
+use clap::Parser;
+use gasnav::task::{
+    Evaluation, EvaluationConfig, Metrics, PRESETS, Preset, TableMode, evaluate, table_ii,
+    table_iii, write_episodes_csv,
+};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+
+#[derive(Parser, Debug)]
+#[command(about = "Evaluate methods on the paper's presets (Tables II/III)")]
+struct Args {
+    /// Comma-separated methods: tradition, greedy, random, sac.
+    #[arg(long, default_value = "tradition,random")]
+    methods: String,
+    /// Comma-separated presets, or `all`.
+    #[arg(long, default_value = "all")]
+    presets: String,
+    /// `iii`: gas-source search with GFOA guidance; `ii`: navigation only (goal given).
+    #[arg(long, default_value = "iii")]
+    table: String,
+    /// Independent seeds.
+    #[arg(long, default_value_t = 5)]
+    seeds: u32,
+    /// Episodes per seed.
+    #[arg(long, default_value_t = 100)]
+    episodes: u32,
+    /// First evaluation seed index.
+    #[arg(long, default_value_t = 0)]
+    first_seed: u32,
+    /// Step limit override (default 200).
+    #[arg(long)]
+    max_steps: Option<u32>,
+    /// LiDAR azimuth columns override (default 1800).
+    #[arg(long)]
+    lidar_columns: Option<usize>,
+    /// Checkpoint directory for `sac` (default: the shipped policy).
+    #[arg(long)]
+    checkpoint: Option<PathBuf>,
+    /// Run seeds one after another instead of in parallel.
+    #[arg(long)]
+    sequential: bool,
+    /// Output directory for episodes.csv and table.md.
+    #[arg(long, default_value = "out/evaluate")]
+    out: PathBuf,
+}
+
+fn main() -> Result<()> {
+    let args = Args::parse();
+    let mode = match args.table.as_str() {
+        "iii" | "III" | "3" => TableMode::GasSearch,
+        "ii" | "II" | "2" => TableMode::Navigation,
+        other => anyhow::bail!("unknown table `{other}` (ii, iii)"),
+    };
+    let presets: Vec<Preset> = if args.presets == "all" {
+        PRESETS.to_vec()
+    } else {
+        args.presets
+            .split(',')
+            .map(|n| Preset::by_name(n.trim()))
+            .collect::<Result<_, _>>()?
+    };
+    let methods: Vec<String> = args
+        .methods
+        .split(',')
+        .map(|m| m.trim().to_owned())
+        .collect();
+    let checkpoint = args.checkpoint.clone().or_else(common::shipped_policy);
+    let run = EvaluationConfig {
+        seeds: args.seeds,
+        episodes_per_seed: args.episodes,
+        first_seed_index: args.first_seed,
+        parallel: !args.sequential,
+    };
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating {}", args.out.display()))?;
+
+    let total = (presets.len() * methods.len()) as u64 * u64::from(args.seeds);
+    let bar = ProgressBar::new(total);
+    if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} seeds {elapsed} {msg}") {
+        bar.set_style(style);
+    }
+    let started = std::time::Instant::now();
+    let mut all_episodes = Vec::new();
+    let mut results: Vec<Vec<Option<Evaluation>>> = Vec::new();
+    for preset in &presets {
+        let mut config = preset.config(mode);
+        if let Some(n) = args.max_steps {
+            config.episode.max_steps = n;
+        }
+        if let Some(c) = args.lidar_columns {
+            config.lidar.columns = c;
+        }
+        let mut row = Vec::new();
+        for method in &methods {
+            bar.set_message(format!("{} {method}", preset.name));
+            let result = evaluate(
+                &config,
+                || {
+                    common::make_policy(method, &config, checkpoint.as_deref()).map_err(|e| {
+                        gasnav::task::TaskError::Policy {
+                            policy: method.clone(),
+                            reason: format!("{e:#}"),
+                        }
+                    })
+                },
+                &run,
+                &|_| bar.inc(1),
+            )?;
+            all_episodes.extend(result.episodes.iter().cloned());
+            row.push(Some(result));
+        }
+        results.push(row);
+    }
+    bar.finish_and_clear();
+
+    let table = if mode == TableMode::Navigation && methods.len() == 1 {
+        let rows: Vec<_> = presets
+            .iter()
+            .zip(&results)
+            .map(|(p, r)| {
+                (
+                    p.label(),
+                    r.first().and_then(|e| e.as_ref()).map(|e| &e.metrics),
+                )
+            })
+            .collect();
+        table_ii(&rows)
+    } else {
+        let names: Vec<&str> = methods.iter().map(String::as_str).collect();
+        let rows: Vec<_> = presets
+            .iter()
+            .zip(&results)
+            .map(|(p, r)| {
+                let cells: Vec<Option<&Metrics>> =
+                    r.iter().map(|e| e.as_ref().map(|e| &e.metrics)).collect();
+                (p.label(), cells)
+            })
+            .collect();
+        table_iii(&names, &rows)
+    };
+    println!("{table}");
+    println!(
+        "{} episodes ({} seeds x {} episodes per cell) in {:.1} s",
+        all_episodes.len(),
+        args.seeds,
+        args.episodes,
+        started.elapsed().as_secs_f64()
+    );
+    let csv = args.out.join("episodes.csv");
+    write_episodes_csv(&csv, &all_episodes)?;
+    std::fs::write(args.out.join("table.md"), &table)?;
+    println!(
+        "episodes: {}\ntable: {}",
+        csv.display(),
+        args.out.join("table.md").display()
+    );
+    Ok(())
+}

@@ -1,0 +1,183 @@
+//! One or more gas-source-search episodes with a chosen method on a chosen preset; prints the
+//! outcome, writes an MCAP recording (Foxglove) and a PNG of the run.
+//!
+//! ```sh
+//! cargo run --release --example search                       # shipped policy, else Tradition
+//! cargo run --release --example search -- --method greedy --preset sr-8x8-80 --episodes 3
+//! cargo run --release --example search -- --expert oracle --out out/oracle
+//! ```
+#![allow(clippy::print_stdout, reason = "an example reports on stdout")]
+
+mod common;
+
+use anyhow::{Context, Result};
+use clap::Parser;
+use gasnav::expert::{ExpertConfig, GfoaConfig};
+use gasnav::record::{Episode, RecordConfig, RecordWriter, TrajectoryPlotStyle, plot_trajectory};
+use gasnav::task::{GasSearchEnv, TaskConfig, evaluation_seed, preset_config, run_episode};
+use std::path::PathBuf;
+
+#[derive(Parser, Debug)]
+#[command(about = "Run gas-source-search episodes and record them")]
+struct Args {
+    /// Preset (sr-4x4-10 ... sm-4x4-30; `nav-` prefix for navigation only).
+    #[arg(long, default_value = "sr-4x4-20")]
+    preset: String,
+    /// TOML task config (overrides --preset).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Method: auto (the shipped policy if present, else tradition), tradition, greedy, random, sac.
+    #[arg(long, default_value = "auto")]
+    method: String,
+    /// Policy checkpoint directory for `sac` (actor.safetensors + network.json).
+    #[arg(long)]
+    checkpoint: Option<PathBuf>,
+    /// Expert overriding the preset's: gfoa, gfoa-plain, oracle.
+    #[arg(long)]
+    expert: Option<String>,
+    /// Number of episodes.
+    #[arg(long, default_value_t = 1)]
+    episodes: u32,
+    /// Evaluation seed index (episodes use evaluation_seed(seed, 0..episodes)).
+    #[arg(long, default_value_t = 0)]
+    seed: u32,
+    /// Step limit override (default: the preset's 200).
+    #[arg(long)]
+    max_steps: Option<u32>,
+    /// LiDAR azimuth columns override (default 1800).
+    #[arg(long)]
+    lidar_columns: Option<usize>,
+    /// Output directory for search.mcap and search.png.
+    #[arg(long, default_value = "out/search")]
+    out: PathBuf,
+    /// Write every k-th point cloud into the MCAP (0 = none).
+    #[arg(long, default_value_t = 1)]
+    cloud_every: u32,
+    /// Skip the MCAP and PNG.
+    #[arg(long)]
+    no_record: bool,
+}
+
+fn main() -> Result<()> {
+    let args = Args::parse();
+    let mut config: TaskConfig = match &args.config {
+        Some(path) => TaskConfig::from_toml_file(path)?,
+        None => preset_config(&args.preset)?,
+    };
+    if let Some(expert) = &args.expert {
+        config = config.with_expert(match expert.as_str() {
+            "gfoa" => ExpertConfig::Gfoa(GfoaConfig::default()),
+            "gfoa-plain" => ExpertConfig::Gfoa(GfoaConfig::plain()),
+            "oracle" => ExpertConfig::Oracle,
+            other => anyhow::bail!("unknown expert `{other}` (gfoa, gfoa-plain, oracle)"),
+        });
+    }
+    if let Some(n) = args.max_steps {
+        config.episode.max_steps = n;
+    }
+    if let Some(c) = args.lidar_columns {
+        config.lidar.columns = c;
+    }
+    let (method, checkpoint) = match args.method.as_str() {
+        "auto" => match common::shipped_policy() {
+            Some(dir) => ("sac".to_owned(), Some(dir)),
+            None => ("tradition".to_owned(), None),
+        },
+        m => (m.to_owned(), args.checkpoint.clone()),
+    };
+    if method == "sac"
+        && let Some(dir) = &checkpoint
+        && args.config.is_none()
+        && dir.join("task.toml").is_file()
+    {
+        // The policy's image shape must match the task it was trained on.
+        config.image = TaskConfig::from_toml_file(&dir.join("task.toml"))?.image;
+    }
+    let mut policy = common::make_policy(&method, &config, checkpoint.as_deref())?;
+    println!(
+        "method: {method}{}; preset: {}; guidance: {:?}",
+        if args.method == "auto" {
+            if checkpoint.is_some() {
+                " (shipped trained policy)"
+            } else {
+                " (no trained policy shipped yet: Tradition = GFOA waypoints + VFH+)"
+            }
+        } else {
+            ""
+        },
+        config.name,
+        config.guidance.mode,
+    );
+
+    let mut env = GasSearchEnv::new(config.clone())?;
+    let mut writer = if args.no_record {
+        None
+    } else {
+        std::fs::create_dir_all(&args.out)
+            .with_context(|| format!("creating {}", args.out.display()))?;
+        Some(RecordWriter::create(
+            args.out.join("search.mcap"),
+            RecordConfig::default(),
+        )?)
+    };
+    let mut last_episode: Option<Episode> = None;
+    for e in 0..args.episodes {
+        let seed = evaluation_seed(args.seed, e);
+        let mut steps = Vec::new();
+        let every = args.cloud_every;
+        let recording = writer.is_some();
+        let summary = run_episode(
+            &mut env,
+            &mut policy,
+            seed,
+            (&config.name, args.seed, e),
+            &mut |env| {
+                if recording {
+                    let k = env.info().step;
+                    let cloud = every > 0 && k % every == 0;
+                    steps.push(common::step_record(env, cloud));
+                }
+            },
+        )?;
+        println!(
+            "episode {e} (seed {seed:#x}): {} after {} steps, return {:.2}, path {:.2} m, distance to source {:.2} -> {:.2} m, {} goals",
+            summary.outcome,
+            summary.steps,
+            summary.episode_return,
+            summary.path_length_m,
+            summary.initial_distance_m,
+            summary.final_distance_m,
+            summary.goals_proposed,
+        );
+        if let Some(w) = writer.as_mut() {
+            let mut episode = Episode {
+                meta: common::episode_meta(&env, e),
+                steps,
+            };
+            if let (Some(grid), Some(last)) = (
+                common::concentration_grid(&env, 0.05)?,
+                episode.steps.last_mut(),
+            ) {
+                last.concentration = Some(grid);
+            }
+            w.write_episode(&episode)?;
+            last_episode = Some(episode);
+        }
+    }
+    if let Some(w) = writer {
+        let s = w.finish()?;
+        println!(
+            "recording: {} ({} episodes, {} steps, {} messages)",
+            args.out.join("search.mcap").display(),
+            s.episodes,
+            s.steps,
+            s.messages
+        );
+    }
+    if let Some(episode) = last_episode {
+        let png = args.out.join("search.png");
+        plot_trajectory(&episode, &png, &TrajectoryPlotStyle::default())?;
+        println!("plot: {} (last episode)", png.display());
+    }
+    Ok(())
+}

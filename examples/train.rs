@@ -1,0 +1,890 @@
+//! Trains the integrated policy with the paper's two-phase protocol (Sec. V-B, VI-A).
+//!
+//! Phase 1 trains on S_r 4x4/20 with the true source as the local goal (the oracle expert),
+//! phase 2 on the same scene with GFOA's local goals, and an optional phase 3 on the dynamic
+//! scene S_d. `--method raw` trains the paper's "Method of Raw Data" instead (raw ring
+//! concentrations as the second image channel, no expert) on the same schedule.
+//!
+//! ```sh
+//! # the default run (1500 + 500 episodes, default network) into out/train:
+//! cargo run --release --example train
+//! # a sized run, then continuing it after an interruption (kill -9 loses < 1 checkpoint interval):
+//! cargo run --release --example train -- --phase1-episodes 450 --phase2-episodes 150 --out out/t1
+//! cargo run --release --example train -- --resume --out out/t1
+//! # everything from a TOML file (see `TrainConfig`; CLI flags override it):
+//! cargo run --release --example train -- --config train.toml
+//! ```
+//!
+//! Writes into `--out`: `train.toml` (the resolved configuration), `task.toml` and
+//! `network.json` (what the policy needs at inference), `metrics.csv` (one row per training
+//! episode), `eval.csv` (one row per periodic evaluation on held-out seeds),
+//! `learning_curves.png` / `eval_curves.png`, `checkpoint.safetensors` (atomic, full trainer
+//! state with the replay buffer), `actor.safetensors` (latest actor), `best/` (the actor with the
+//! best held-out success rate, with its `network.json` and `task.toml`) and `summary.json`.
+//!
+//! Seeds: training episode `k` of run `r` is reset with gasnav-task's `training_seed(r, k)`;
+//! periodic evaluation uses `evaluation_seed(i, e)` with `i >= --eval-first-seed` (1000 by
+//! default), disjoint from both the training seeds and the Table II/III seeds (`i` = 0..5).
+#![allow(clippy::print_stdout, reason = "an example reports on stdout")]
+
+use anyhow::{Context, Result, bail};
+use clap::{Parser, ValueEnum};
+use gasnav::expert::ExpertConfig;
+use gasnav::record::{LearningCurvesStyle, MetricsTable, plot_learning_curves};
+use gasnav::reward::RewardConfig;
+use gasnav::sac::{
+    ActionSelection, Environment, EpisodeStats, NetworkConfig, ObservationSpec, StepOutcome,
+    TrainCallback, Trainer, TrainerConfig, UpdateStats, episode_seed, save_actor,
+};
+use gasnav::task::{
+    EpisodeOutcome, EvaluationConfig, GasSearchEnv, GuidanceMode, Preset, SacPolicy, SeedRole,
+    TableMode, TaskConfig, TaskError, evaluate, training_seed,
+};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Which method is trained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
+#[serde(rename_all = "snake_case")]
+enum Method {
+    /// The paper's integrated method: guidance image K from the expert (oracle, then GFOA).
+    Ours,
+    /// The paper's "Method of Raw Data": raw ring concentrations, no expert.
+    Raw,
+}
+
+/// Network architecture preset.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, ValueEnum)]
+#[serde(rename_all = "snake_case")]
+enum NetworkPreset {
+    /// gasnav-sac's default (reference CNN, LSTM 128, heads 256-128), sized for 2 CPU cores.
+    Default,
+    /// The paper's Table I network (LSTM 1024, heads 512-256).
+    Paper,
+}
+
+/// Everything a training run is made of; TOML-loadable, every field optional.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+struct TrainConfig {
+    /// Method trained.
+    method: Method,
+    /// Training run index of gasnav-task's seed scheme (episode `k` uses `training_seed(run, k)`).
+    run: u64,
+    /// Training scene preset (the paper: S_r 4x4 with 20 boxes).
+    preset: String,
+    /// Phase 1 episodes: oracle guidance (the paper: 1500).
+    phase1_episodes: u64,
+    /// Phase 2 episodes: GFOA guidance (the paper: 500).
+    phase2_episodes: u64,
+    /// Optional phase 3 episodes on the dynamic scene with GFOA guidance (0 = none).
+    dynamic_episodes: u64,
+    /// Preset of phase 3.
+    dynamic_preset: String,
+    /// Network preset; `None` keeps `trainer.sac.network`.
+    network: Option<NetworkPreset>,
+    /// LiDAR azimuth columns override (beams per ring; `None` = the task default 1800).
+    lidar_columns: Option<usize>,
+    /// Reward constants for every phase (`None` = the paper's, gasnav-reward's default).
+    reward: Option<RewardConfig>,
+    /// Evaluate the greedy actor every this many training episodes (0 = never).
+    eval_every_episodes: u64,
+    /// Independent held-out seeds per periodic evaluation (count).
+    eval_seeds: u32,
+    /// Episodes per held-out seed (count).
+    eval_episodes: u32,
+    /// First held-out evaluation seed index (keep it away from the tables' 0..5).
+    eval_first_seed: u32,
+    /// Write a checkpoint at least this often, s of wall time.
+    checkpoint_every_s: f64,
+    /// Stop (checkpointed, resumable) after this much wall time in this process, min (0 = none).
+    time_limit_min: f64,
+    /// The learner and the loop.
+    trainer: TrainerConfig,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        Self {
+            method: Method::Ours,
+            run: 0,
+            preset: "sr-4x4-20".to_owned(),
+            phase1_episodes: 1500,
+            phase2_episodes: 500,
+            dynamic_episodes: 0,
+            dynamic_preset: "sd-4x4-10".to_owned(),
+            network: None,
+            lidar_columns: None,
+            reward: None,
+            eval_every_episodes: 100,
+            eval_seeds: 2,
+            eval_episodes: 25,
+            eval_first_seed: 1000,
+            checkpoint_every_s: 120.0,
+            time_limit_min: 0.0,
+            trainer: TrainerConfig::default(),
+        }
+    }
+}
+
+#[derive(Parser, Debug)]
+#[command(about = "Train the integrated gas-source-search policy (two-phase protocol)")]
+struct Args {
+    /// TOML training configuration (fields of `TrainConfig`); flags below override it.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Output directory.
+    #[arg(long, default_value = "out/train")]
+    out: PathBuf,
+    /// Continue the run in `--out` from its checkpoint (its train.toml is used; flags ignored
+    /// except --time-limit-min).
+    #[arg(long)]
+    resume: bool,
+    /// Method trained.
+    #[arg(long, value_enum)]
+    method: Option<Method>,
+    /// Network preset.
+    #[arg(long, value_enum)]
+    network: Option<NetworkPreset>,
+    /// SAC formulation: paper (V critic, fixed alpha) or modern (twin Q, auto alpha).
+    #[arg(long)]
+    variant: Option<String>,
+    /// Phase 1 (oracle) episodes.
+    #[arg(long)]
+    phase1_episodes: Option<u64>,
+    /// Phase 2 (GFOA) episodes.
+    #[arg(long)]
+    phase2_episodes: Option<u64>,
+    /// Phase 3 (dynamic scene) episodes.
+    #[arg(long)]
+    dynamic_episodes: Option<u64>,
+    /// Training scene preset.
+    #[arg(long)]
+    preset: Option<String>,
+    /// Master seed of the learner (network init, sampling).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Training run index (episode seeds).
+    #[arg(long)]
+    run: Option<u64>,
+    /// Actor learning rate.
+    #[arg(long)]
+    lr_actor: Option<f32>,
+    /// Q learning rate.
+    #[arg(long)]
+    lr_q: Option<f32>,
+    /// V learning rate (paper form).
+    #[arg(long)]
+    lr_v: Option<f32>,
+    /// Entropy temperature (fixed for `paper`, initial for `modern`).
+    #[arg(long)]
+    alpha: Option<f32>,
+    /// Random-action warm-up, env steps.
+    #[arg(long)]
+    warmup: Option<u64>,
+    /// Updates per `--update-every` env steps.
+    #[arg(long)]
+    gradient_steps: Option<u32>,
+    /// Env steps between update rounds.
+    #[arg(long)]
+    update_every: Option<u64>,
+    /// Replay capacity, frames.
+    #[arg(long)]
+    replay: Option<usize>,
+    /// Worker threads for one SAC update.
+    #[arg(long)]
+    threads: Option<usize>,
+    /// LiDAR azimuth columns.
+    #[arg(long)]
+    lidar_columns: Option<usize>,
+    /// Reward safe distance L_d, m of footprint clearance (paper 0.6 m, centre to centre).
+    #[arg(long)]
+    safe_distance_m: Option<f64>,
+    /// Reward obstacle gain beta_d (paper 0.35).
+    #[arg(long)]
+    obstacle_gain: Option<f64>,
+    /// Evaluate every this many episodes (0 = never).
+    #[arg(long)]
+    eval_every: Option<u64>,
+    /// Held-out seeds per evaluation.
+    #[arg(long)]
+    eval_seeds: Option<u32>,
+    /// Episodes per held-out seed.
+    #[arg(long)]
+    eval_episodes: Option<u32>,
+    /// Checkpoint interval, s.
+    #[arg(long)]
+    checkpoint_every_s: Option<f64>,
+    /// Stop after this many minutes (checkpointed, resumable).
+    #[arg(long)]
+    time_limit_min: Option<f64>,
+    /// No progress bar (logs only).
+    #[arg(long)]
+    quiet: bool,
+}
+
+impl Args {
+    /// The configuration: the TOML file (or defaults) with the flags applied.
+    fn resolve(&self) -> Result<TrainConfig> {
+        let mut c = match &self.config {
+            Some(p) => toml::from_str(
+                &std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?,
+            )
+            .with_context(|| format!("parsing {}", p.display()))?,
+            None => TrainConfig::default(),
+        };
+        let t = &mut c.trainer;
+        if let Some(v) = &self.variant {
+            let base = match v.as_str() {
+                "paper" => gasnav::sac::SacConfig::default(),
+                "modern" => gasnav::sac::SacConfig::modern(),
+                other => bail!("unknown --variant `{other}` (paper, modern)"),
+            };
+            t.sac = gasnav::sac::SacConfig {
+                network: t.sac.network.clone(),
+                threads: t.sac.threads,
+                ..base
+            };
+        }
+        macro_rules! set {
+            ($src:expr => $dst:expr) => {
+                if let Some(v) = $src.clone() {
+                    $dst = v;
+                }
+            };
+        }
+        set!(self.seed => t.seed);
+        set!(self.lr_actor => t.sac.lr_actor);
+        set!(self.lr_q => t.sac.lr_q);
+        set!(self.lr_v => t.sac.lr_v);
+        set!(self.alpha => t.sac.alpha);
+        set!(self.warmup => t.warmup_steps);
+        set!(self.gradient_steps => t.gradient_steps);
+        set!(self.update_every => t.update_every);
+        set!(self.replay => t.replay_capacity);
+        set!(self.threads => t.sac.threads);
+        set!(self.method => c.method);
+        set!(self.phase1_episodes => c.phase1_episodes);
+        set!(self.phase2_episodes => c.phase2_episodes);
+        set!(self.dynamic_episodes => c.dynamic_episodes);
+        set!(self.preset => c.preset);
+        set!(self.run => c.run);
+        set!(self.eval_every => c.eval_every_episodes);
+        set!(self.eval_seeds => c.eval_seeds);
+        set!(self.eval_episodes => c.eval_episodes);
+        set!(self.checkpoint_every_s => c.checkpoint_every_s);
+        set!(self.time_limit_min => c.time_limit_min);
+        if self.network.is_some() {
+            c.network = self.network;
+        }
+        if self.lidar_columns.is_some() {
+            c.lidar_columns = self.lidar_columns;
+        }
+        if self.safe_distance_m.is_some() || self.obstacle_gain.is_some() {
+            let r = c.reward.get_or_insert_with(RewardConfig::default);
+            set!(self.safe_distance_m => r.safe_distance_m);
+            set!(self.obstacle_gain => r.obstacle_gain);
+        }
+        if let Some(r) = &c.reward {
+            r.validate()?;
+        }
+        match c.network {
+            Some(NetworkPreset::Default) => c.trainer.sac.network = NetworkConfig::default(),
+            Some(NetworkPreset::Paper) => c.trainer.sac.network = NetworkConfig::paper(),
+            None => {}
+        }
+        c.trainer.validate()?;
+        if c.phase1_episodes + c.phase2_episodes + c.dynamic_episodes == 0 {
+            bail!("no training episodes: every phase has 0 episodes");
+        }
+        if !(c.checkpoint_every_s.is_finite() && c.checkpoint_every_s > 0.0) {
+            bail!("checkpoint_every_s must be positive");
+        }
+        Ok(c)
+    }
+}
+
+/// One phase of the schedule: its name, task and first episode index.
+#[derive(Debug, Clone)]
+struct Phase {
+    name: &'static str,
+    task: TaskConfig,
+    episodes: u64,
+}
+
+/// The phases of `c` (phases with 0 episodes are left out).
+fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
+    let apply = |mut t: TaskConfig| {
+        if let Some(n) = c.lidar_columns {
+            t.lidar.columns = n;
+        }
+        if let Some(r) = &c.reward {
+            t.reward = r.clone();
+        }
+        t
+    };
+    let train = Preset::by_name(&c.preset)?.config(TableMode::GasSearch);
+    let dynamic = Preset::by_name(&c.dynamic_preset)?.config(TableMode::GasSearch);
+    let list = match c.method {
+        Method::Ours => vec![
+            (
+                "oracle",
+                train.clone().with_expert(ExpertConfig::Oracle),
+                c.phase1_episodes,
+            ),
+            ("gfoa", train, c.phase2_episodes),
+            ("dynamic", dynamic, c.dynamic_episodes),
+        ],
+        Method::Raw => {
+            let raw = train.with_mode(GuidanceMode::RawData);
+            vec![
+                ("raw", raw.clone(), c.phase1_episodes),
+                ("raw-2", raw, c.phase2_episodes),
+                (
+                    "raw-dynamic",
+                    dynamic.with_mode(GuidanceMode::RawData),
+                    c.dynamic_episodes,
+                ),
+            ]
+        }
+    };
+    Ok(list
+        .into_iter()
+        .filter(|(_, _, n)| *n > 0)
+        .map(|(name, task, episodes)| Phase {
+            name,
+            task: apply(task),
+            episodes,
+        })
+        .collect())
+}
+
+/// How a training episode ended, reported by [`CurriculumEnv`].
+#[derive(Debug, Clone, Copy)]
+struct Finished {
+    episode: u64,
+    phase: usize,
+    outcome: Option<EpisodeOutcome>,
+}
+
+/// The trainer's environment: one [`GasSearchEnv`] per phase, chosen by the episode index.
+///
+/// The trainer resets episode `k` with `episode_seed(trainer_seed, k)`; this wrapper maps that
+/// seed back to `k` (a precomputed table: the map is injective), picks the phase of `k`, and
+/// resets the phase's env with `training_seed(run, k)`. Because the phase is a function of the
+/// seed alone, a resumed trainer rebuilds an interrupted episode in the right phase.
+struct CurriculumEnv {
+    envs: Vec<GasSearchEnv>,
+    /// Exclusive end episode index of each phase.
+    ends: Vec<u64>,
+    index_of_seed: HashMap<u64, u64>,
+    run: u64,
+    active: usize,
+    episode: u64,
+    finished: Vec<Finished>,
+}
+
+impl CurriculumEnv {
+    fn new(phases: &[Phase], trainer_seed: u64, run: u64) -> Result<Self> {
+        let mut envs = Vec::new();
+        let mut ends = Vec::new();
+        let mut end = 0;
+        for p in phases {
+            let mut env = GasSearchEnv::new(p.task.clone())?;
+            env.set_seed_role(SeedRole::Training);
+            envs.push(env);
+            end += p.episodes;
+            ends.push(end);
+        }
+        let spec = envs.first().context("no phase")?.spec();
+        if envs.iter().any(|e| e.spec() != spec) {
+            bail!("phases produce frames of different shapes");
+        }
+        let index_of_seed = (0..end)
+            .map(|k| (episode_seed(trainer_seed, k), k))
+            .collect();
+        Ok(Self {
+            envs,
+            ends,
+            index_of_seed,
+            run,
+            active: 0,
+            episode: 0,
+            finished: Vec::new(),
+        })
+    }
+
+    fn phase_of(&self, episode: u64) -> usize {
+        self.ends
+            .iter()
+            .position(|&e| episode < e)
+            .unwrap_or(self.ends.len().saturating_sub(1))
+    }
+
+    fn total_episodes(&self) -> u64 {
+        self.ends.last().copied().unwrap_or(0)
+    }
+
+    fn active_env(&mut self) -> &mut GasSearchEnv {
+        let i = self.active;
+        &mut self.envs[i]
+    }
+}
+
+impl Environment for CurriculumEnv {
+    type Error = TaskError;
+
+    fn spec(&self) -> ObservationSpec {
+        self.envs[0].spec()
+    }
+
+    fn num_actions(&self) -> usize {
+        self.envs[0].num_actions()
+    }
+
+    fn reset(&mut self, seed: u64) -> Result<(), TaskError> {
+        // Past the schedule (never in this example's loop): continue in the last phase with
+        // the seed masked into the training half.
+        let (k, s) = match self.index_of_seed.get(&seed) {
+            Some(&k) => (k, training_seed(self.run, k).unwrap_or(seed)),
+            None => (self.total_episodes(), seed),
+        };
+        self.episode = k;
+        self.active = self.phase_of(k);
+        self.active_env().reset(s)
+    }
+
+    fn step(&mut self, action: usize) -> Result<StepOutcome, TaskError> {
+        let out = self.active_env().step(action)?;
+        if out.done() {
+            let outcome = self.envs[self.active].info().outcome;
+            self.finished.push(Finished {
+                episode: self.episode,
+                phase: self.active,
+                outcome,
+            });
+        }
+        Ok(out)
+    }
+
+    fn frame(&self) -> &[f32] {
+        self.envs[self.active].frame()
+    }
+}
+
+/// Collects episode stats and update losses between drains.
+#[derive(Default)]
+struct Collector {
+    episodes: Vec<EpisodeStats>,
+    sum: UpdateSums,
+}
+
+#[derive(Default, Clone, Copy)]
+struct UpdateSums {
+    n: u64,
+    actor: f64,
+    q: f64,
+    v: f64,
+    alpha: f64,
+    entropy: f64,
+    mean_q: f64,
+}
+
+impl TrainCallback for Collector {
+    fn on_episode(&mut self, stats: &EpisodeStats) {
+        self.episodes.push(*stats);
+    }
+
+    fn on_update(&mut self, _updates: u64, s: &UpdateStats) {
+        let m = &mut self.sum;
+        m.n += 1;
+        m.actor += f64::from(s.actor_loss);
+        m.q += f64::from(s.q_loss);
+        m.v += f64::from(s.v_loss.unwrap_or(f32::NAN));
+        m.alpha += f64::from(s.alpha);
+        m.entropy += f64::from(s.entropy);
+        m.mean_q += f64::from(s.mean_q);
+    }
+}
+
+const METRICS_HEADER: &str = "episode,step,phase,return,length,success,collision,timeout,\
+loss_actor,loss_critic,loss_v,alpha,entropy,mean_q,updates,wall_s";
+const EVAL_HEADER: &str = "episode,step,phase,success,collision,nt,return,snr_std,episodes,wall_s";
+
+/// Keeps the header and the rows of `path` whose first cell (the episode) passes `keep`.
+fn truncate_csv(path: &Path, header: &str, keep: impl Fn(u64) -> bool) -> Result<()> {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let mut out = format!("{header}\n");
+    for line in text.lines().skip(1) {
+        let ep: Option<u64> = line.split(',').next().and_then(|c| c.parse().ok());
+        if ep.is_some_and(&keep) {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    std::fs::write(path, out).with_context(|| format!("writing {}", path.display()))
+}
+
+fn append(path: &Path) -> Result<std::fs::File> {
+    std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(path)
+        .with_context(|| format!("opening {}", path.display()))
+}
+
+fn f(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.6}")
+    } else {
+        String::new()
+    }
+}
+
+/// The best held-out result so far (success rate, then fewer collisions).
+#[derive(Debug, Clone, Copy, Serialize, Deserialize, PartialEq)]
+struct Best {
+    episode: u64,
+    snr: f64,
+    cr: f64,
+}
+
+impl Best {
+    fn beats(&self, other: Option<&Best>) -> bool {
+        other.is_none_or(|o| self.snr > o.snr || (self.snr == o.snr && self.cr < o.cr))
+    }
+}
+
+fn write_policy_dir(dir: &Path, trainer: &Trainer<CurriculumEnv>, task: &TaskConfig) -> Result<()> {
+    std::fs::create_dir_all(dir)?;
+    save_actor(dir.join("actor.safetensors"), trainer.agent().actor())?;
+    std::fs::write(
+        dir.join("network.json"),
+        serde_json::to_string_pretty(&trainer.config().sac.network)?,
+    )?;
+    std::fs::write(dir.join("task.toml"), task.to_toml_string()?)?;
+    Ok(())
+}
+
+fn plot(out: &Path) {
+    let style = LearningCurvesStyle::default();
+    for (csv, png, window) in [
+        ("metrics.csv", "learning_curves.png", style.window),
+        ("eval.csv", "eval_curves.png", 1),
+    ] {
+        let table = MetricsTable::read(out.join(csv));
+        if let Ok(table) = table
+            && !table.is_empty()
+        {
+            let s = LearningCurvesStyle {
+                window,
+                ..style.clone()
+            };
+            if let Err(e) = plot_learning_curves(&table, out.join(png), &s) {
+                tracing::warn!("plot {png}: {e}");
+            }
+        }
+    }
+}
+
+fn main() -> Result<()> {
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info")),
+        )
+        .with_writer(std::io::stderr)
+        .init();
+    let args = Args::parse();
+    let out = args.out.clone();
+    let ckpt = out.join("checkpoint.safetensors");
+    let config = if args.resume {
+        let p = out.join("train.toml");
+        let mut c: TrainConfig = toml::from_str(
+            &std::fs::read_to_string(&p).with_context(|| format!("reading {}", p.display()))?,
+        )?;
+        if let Some(t) = args.time_limit_min {
+            c.time_limit_min = t;
+        }
+        c
+    } else {
+        args.resolve()?
+    };
+    std::fs::create_dir_all(&out).with_context(|| format!("creating {}", out.display()))?;
+    let phases = phases(&config)?;
+    let eval_task = phases
+        .iter()
+        .rev()
+        .find(|p| p.name != "dynamic" && p.name != "raw-dynamic")
+        .or(phases.last())
+        .map(|p| p.task.clone())
+        .context("no phase")?;
+    let env = CurriculumEnv::new(&phases, config.trainer.seed, config.run)?;
+    let total = env.total_episodes();
+
+    let mut trainer = if args.resume {
+        if !ckpt.is_file() {
+            bail!("--resume: no checkpoint at {}", ckpt.display());
+        }
+        let t = Trainer::load(&ckpt, env).context("loading the checkpoint")?;
+        let done = t.episodes();
+        truncate_csv(&out.join("metrics.csv"), METRICS_HEADER, |e| e < done)?;
+        truncate_csv(&out.join("eval.csv"), EVAL_HEADER, |e| e <= done)?;
+        println!(
+            "resumed {} at episode {done}, {} env steps, {} updates",
+            ckpt.display(),
+            t.env_steps(),
+            t.agent().updates()
+        );
+        t
+    } else {
+        if ckpt.exists() {
+            bail!(
+                "{} exists: pass --resume to continue it, or choose another --out",
+                ckpt.display()
+            );
+        }
+        std::fs::write(out.join("train.toml"), toml::to_string_pretty(&config)?)?;
+        std::fs::write(out.join("metrics.csv"), format!("{METRICS_HEADER}\n"))?;
+        std::fs::write(out.join("eval.csv"), format!("{EVAL_HEADER}\n"))?;
+        Trainer::new(config.trainer.clone(), env)?
+    };
+    std::fs::write(
+        out.join("network.json"),
+        serde_json::to_string_pretty(&config.trainer.sac.network)?,
+    )?;
+    std::fs::write(out.join("task.toml"), eval_task.to_toml_string()?)?;
+    let best_path = out.join("best").join("best.json");
+    let mut best: Option<Best> = std::fs::read_to_string(&best_path)
+        .ok()
+        .and_then(|s| serde_json::from_str(&s).ok())
+        .filter(|b: &Best| b.episode <= trainer.episodes());
+    let mut metrics = append(&out.join("metrics.csv"))?;
+    let mut evals = append(&out.join("eval.csv"))?;
+
+    println!(
+        "training {:?} ({:?} SAC, lstm {}, heads {:?}) for {total} episodes: {}",
+        config.method,
+        config.trainer.sac.variant,
+        config.trainer.sac.network.lstm_hidden,
+        config.trainer.sac.network.head_hidden,
+        phases
+            .iter()
+            .map(|p| format!("{} {} x {}", p.name, p.task.name, p.episodes))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(total)
+    };
+    if let Ok(style) =
+        ProgressStyle::with_template("{bar:30} {pos}/{len} ep {elapsed_precise} eta {eta} {msg}")
+    {
+        bar.set_style(style);
+    }
+    bar.set_position(trainer.episodes());
+
+    let started = Instant::now();
+    let mut last_ckpt = Instant::now();
+    let mut collector = Collector::default();
+    let mut recent: std::collections::VecDeque<(bool, bool)> = std::collections::VecDeque::new();
+    let (mut env_time, mut env_steps_timed) = (0.0f64, 0u64);
+    let (mut upd_time, mut upd_steps_timed) = (0.0f64, 0u64);
+    let mut last_eval = String::new();
+    let mut stopped_early = false;
+    while trainer.episodes() < total {
+        let updates_before = trainer.agent().updates();
+        let t0 = Instant::now();
+        trainer.run(1, &mut collector)?;
+        let dt = t0.elapsed().as_secs_f64();
+        if trainer.agent().updates() == updates_before {
+            env_time += dt;
+            env_steps_timed += 1;
+        } else {
+            upd_time += dt;
+            upd_steps_timed += 1;
+        }
+        let finished: Vec<Finished> = std::mem::take(&mut trainer.env_mut().finished);
+        for (stats, fin) in std::mem::take(&mut collector.episodes)
+            .iter()
+            .zip(&finished)
+        {
+            let s = std::mem::take(&mut collector.sum);
+            let n = s.n.max(1) as f64;
+            let mean = |v: f64| if s.n == 0 { f64::NAN } else { v / n };
+            let success = fin.outcome == Some(EpisodeOutcome::Success);
+            let collision = fin.outcome == Some(EpisodeOutcome::Collision);
+            writeln!(
+                metrics,
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.1}",
+                fin.episode,
+                stats.env_steps,
+                fin.phase,
+                f(f64::from(stats.episode_return)),
+                stats.length,
+                u8::from(success),
+                u8::from(collision),
+                u8::from(!success && !collision),
+                f(mean(s.actor)),
+                f(mean(s.q)),
+                f(mean(s.v)),
+                f(mean(s.alpha)),
+                f(mean(s.entropy)),
+                f(mean(s.mean_q)),
+                trainer.agent().updates(),
+                started.elapsed().as_secs_f64(),
+            )?;
+            recent.push_back((success, collision));
+            if recent.len() > 50 {
+                recent.pop_front();
+            }
+            bar.inc(1);
+            let k = recent.len().max(1) as f64;
+            let sr = recent.iter().filter(|r| r.0).count() as f64 / k;
+            let cr = recent.iter().filter(|r| r.1).count() as f64 / k;
+            bar.set_message(format!(
+                "{} train50 SNR {:.0}% CR {:.0}% {last_eval}",
+                phases[fin.phase].name,
+                100.0 * sr,
+                100.0 * cr
+            ));
+        }
+        let done = trainer.episodes();
+        if !finished.is_empty()
+            && config.eval_every_episodes > 0
+            && (done.is_multiple_of(config.eval_every_episodes) || done == total)
+        {
+            let run = EvaluationConfig {
+                seeds: config.eval_seeds,
+                episodes_per_seed: config.eval_episodes,
+                first_seed_index: config.eval_first_seed,
+                parallel: true,
+            };
+            let actor = trainer.agent().actor().clone();
+            let result = evaluate(
+                &eval_task,
+                || {
+                    Ok(SacPolicy::new(
+                        "sac",
+                        actor.clone(),
+                        ActionSelection::Greedy,
+                    ))
+                },
+                &run,
+                &|_| {},
+            )?;
+            let m = &result.metrics;
+            let ret = result
+                .episodes
+                .iter()
+                .map(|e| e.episode_return)
+                .sum::<f64>()
+                / result.episodes.len().max(1) as f64;
+            writeln!(
+                evals,
+                "{done},{},{},{},{},{},{},{},{},{:.1}",
+                trainer.env_steps(),
+                trainer.env().phase_of(done.saturating_sub(1)),
+                f(m.snr.mean),
+                f(m.cr.mean),
+                f(m.nt.map_or(f64::NAN, |n| n.mean)),
+                f(ret),
+                f(m.snr.std),
+                m.episodes,
+                started.elapsed().as_secs_f64(),
+            )?;
+            evals.flush()?;
+            last_eval = format!(
+                "| eval SNR {:.0}% CR {:.0}%",
+                100.0 * m.snr.mean,
+                100.0 * m.cr.mean
+            );
+            bar.println(format!(
+                "episode {done}: held-out SNR {:.1}% CR {:.1}% NT {} return {ret:.2} ({} episodes)",
+                100.0 * m.snr.mean,
+                100.0 * m.cr.mean,
+                m.nt.map_or("-".to_owned(), |n| format!("{:.1}", n.mean)),
+                m.episodes
+            ));
+            let candidate = Best {
+                episode: done,
+                snr: m.snr.mean,
+                cr: m.cr.mean,
+            };
+            // Only GFOA-phase (final-task) actors are candidates for the shipped policy.
+            let final_phase =
+                phases[trainer.env().phase_of(done.saturating_sub(1))].name != "oracle";
+            if final_phase && candidate.beats(best.as_ref()) {
+                write_policy_dir(&out.join("best"), &trainer, &eval_task)?;
+                std::fs::write(&best_path, serde_json::to_string_pretty(&candidate)?)?;
+                best = Some(candidate);
+            }
+            plot(&out);
+        }
+        let over_time = config.time_limit_min > 0.0
+            && started.elapsed().as_secs_f64() > 60.0 * config.time_limit_min;
+        if last_ckpt.elapsed().as_secs_f64() > config.checkpoint_every_s
+            || trainer.episodes() >= total
+            || over_time
+        {
+            metrics.flush()?;
+            metrics.sync_all()?;
+            evals.sync_all()?;
+            trainer.save(&ckpt, true)?;
+            save_actor(out.join("actor.safetensors"), trainer.agent().actor())?;
+            last_ckpt = Instant::now();
+            if over_time && trainer.episodes() < total {
+                stopped_early = true;
+                break;
+            }
+        }
+    }
+    bar.finish_and_clear();
+    plot(&out);
+    let wall = started.elapsed().as_secs_f64();
+    let env_ms = 1e3 * env_time / env_steps_timed.max(1) as f64;
+    let upd_ms = 1e3 * upd_time / upd_steps_timed.max(1) as f64;
+    let summary = serde_json::json!({
+        "episodes": trainer.episodes(),
+        "env_steps": trainer.env_steps(),
+        "updates": trainer.agent().updates(),
+        "wall_s_this_process": wall,
+        "ms_per_step_without_update": env_ms,
+        "ms_per_step_with_updates": upd_ms,
+        "best": best,
+        "stopped_early": stopped_early,
+    });
+    std::fs::write(
+        out.join("summary.json"),
+        serde_json::to_string_pretty(&summary)?,
+    )?;
+    println!(
+        "{} episodes, {} env steps, {} updates in {wall:.0} s; {env_ms:.2} ms per env step \
+         (no update), {upd_ms:.2} ms per step with its updates",
+        trainer.episodes(),
+        trainer.env_steps(),
+        trainer.agent().updates()
+    );
+    if let Some(b) = best {
+        println!(
+            "best held-out: episode {} SNR {:.1}% CR {:.1}% -> {}",
+            b.episode,
+            100.0 * b.snr,
+            100.0 * b.cr,
+            out.join("best").display()
+        );
+    }
+    if stopped_early {
+        println!(
+            "time limit reached: continue with --resume --out {}",
+            out.display()
+        );
+    }
+    Ok(())
+}

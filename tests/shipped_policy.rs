@@ -1,0 +1,85 @@
+//! The shipped policy in `policies/default/` loads with the public API (gasnav-sac's
+//! `load_actor` through gasnav-task's `SacPolicy`), matches its recorded task's frame shape, and
+//! drives a fixed easy episode (S_r 4x4/10, GFOA guidance) deterministically to the source.
+#![allow(clippy::unwrap_used, reason = "test helpers")]
+
+use gasnav::sac::{ActionSelection, Environment, NetworkConfig, load_actor};
+use gasnav::task::{
+    EpisodeOutcome, EpisodeSummary, GasSearchEnv, SacPolicy, TaskConfig, evaluation_seed,
+    preset_config, run_episode,
+};
+use std::path::{Path, PathBuf};
+
+fn policy_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("policies")
+        .join("default")
+}
+
+fn network() -> NetworkConfig {
+    let text = std::fs::read_to_string(policy_dir().join("network.json")).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+/// The evaluation episode the README quotes: `evaluation_seed(SEED_INDEX, EPISODE)` on sr-4x4-10.
+const SEED_INDEX: u32 = 0;
+const EPISODE: u32 = 0;
+
+fn run_once() -> EpisodeSummary {
+    let config = preset_config("sr-4x4-10").unwrap();
+    let mut env = GasSearchEnv::new(config).unwrap();
+    let mut policy = SacPolicy::load(
+        "shipped",
+        &policy_dir().join("actor.safetensors"),
+        &network(),
+        env.spec(),
+        ActionSelection::Greedy,
+    )
+    .unwrap();
+    run_episode(
+        &mut env,
+        &mut policy,
+        evaluation_seed(SEED_INDEX, EPISODE),
+        ("sr-4x4-10", SEED_INDEX, EPISODE),
+        &mut |_| {},
+    )
+    .unwrap()
+}
+
+#[test]
+fn shipped_task_config_matches_the_presets_frame_shape() {
+    let shipped = TaskConfig::from_toml_file(&policy_dir().join("task.toml")).unwrap();
+    let shipped_spec = GasSearchEnv::new(shipped).unwrap().spec();
+    let preset_spec = GasSearchEnv::new(preset_config("sr-4x4-10").unwrap())
+        .unwrap()
+        .spec();
+    assert_eq!(shipped_spec, preset_spec);
+    let actor = load_actor(
+        policy_dir().join("actor.safetensors"),
+        &network(),
+        shipped_spec,
+        4,
+    )
+    .unwrap();
+    assert_eq!(actor.outputs(), 4);
+    // A wrong architecture is a typed error naming the tensor, not a panic.
+    let wrong = NetworkConfig::paper();
+    assert!(load_actor(policy_dir().join("actor.safetensors"), &wrong, shipped_spec, 4).is_err());
+}
+
+#[test]
+fn shipped_policy_reaches_the_source_on_a_fixed_easy_episode_deterministically() {
+    let a = run_once();
+    let b = run_once();
+    assert_eq!(a.outcome, b.outcome);
+    assert_eq!(a.steps, b.steps);
+    assert_eq!(a.episode_return.to_bits(), b.episode_return.to_bits());
+    assert_eq!(a.path_length_m.to_bits(), b.path_length_m.to_bits());
+    assert_eq!(
+        a.outcome,
+        EpisodeOutcome::Success,
+        "the shipped policy should find the source of this easy episode: {a:?}"
+    );
+    assert!(a.final_distance_m < 0.2 + 1e-9, "{a:?}");
+    assert!(a.steps < 200);
+}
