@@ -99,5 +99,45 @@ fn generation(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, casters, queries, generation);
+/// Process CPU seconds (user + system) from /proc/self/stat (Linux; clock ticks of 10 ms).
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    let rest = stat.rsplit_once(')')?.1;
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+/// `GASNAV_CPU_PROBE=1`: CPU µs per fast scan over at least one CPU second (load-independent,
+/// unlike criterion's wall time, which counts the time other processes hold the core).
+fn cpu_probe(_c: &mut Criterion) {
+    if std::env::var("GASNAV_CPU_PROBE").is_err() {
+        return;
+    }
+    let robot = RobotModel::burger().unwrap();
+    let mut scan = LidarScan::new(&LidarConfig::default()).unwrap();
+    for (name, scene) in scenes() {
+        let tf = scene.start.to_isometry3() * robot.lidar_mount;
+        let mut fast = FastCaster::new();
+        let Some(start) = cpu_seconds() else { return };
+        let mut calls = 0_u32;
+        let per_call = loop {
+            for _ in 0..100 {
+                fast.cast(&scene.room, &scene.obstacles, black_box(&tf), &mut scan)
+                    .unwrap();
+            }
+            calls += 100;
+            let spent = cpu_seconds().unwrap_or(f64::INFINITY) - start;
+            if spent >= 1.0 {
+                break spent / f64::from(calls);
+            }
+        };
+        eprintln!(
+            "cpu_probe fast_scan_16x1800/{name}: {:.1} µs CPU/scan",
+            per_call * 1e6
+        );
+    }
+}
+
+criterion_group!(benches, cpu_probe, casters, queries, generation);
 criterion_main!(benches);

@@ -235,17 +235,57 @@ impl Obstacle {
     }
 
     /// [`Obstacle::ray_interval`] with the yaw's `(sin, cos)` precomputed.
+    #[cfg(test)]
     pub(crate) fn ray_interval_with(
         &self,
-        (s, c): (f64, f64),
+        yaw_sin_cos: (f64, f64),
         origin: &Point2<f64>,
         dir: &Vector2<f64>,
     ) -> Option<(f64, f64)> {
+        self.rays_from(yaw_sin_cos, origin).interval(dir)
+    }
+
+    /// The per-origin constants of [`Obstacle::ray_interval`] for many rays from `origin`
+    /// (the yaw's `(sin, cos)` given): [`FootprintRays::interval`] then gives the same bits
+    /// as `ray_interval` for each direction.
+    pub(crate) fn rays_from(&self, (s, c): (f64, f64), origin: &Point2<f64>) -> FootprintRays {
         let d = origin - self.pose.position();
         match self.shape {
-            ObstacleShape::Cylinder { radius_m } => {
+            ObstacleShape::Cylinder { radius_m } => FootprintRays::Cylinder {
+                d,
+                c: d.norm_squared() - radius_m * radius_m,
+            },
+            ObstacleShape::Box { half_x_m, half_y_m } => FootprintRays::Box {
+                sin_cos: (s, c),
+                o: [c * d.x + s * d.y, -s * d.x + c * d.y],
+                h: [half_x_m, half_y_m],
+            },
+        }
+    }
+}
+
+/// Rays from one origin against one footprint: the direction-independent part of the 2D
+/// ray-footprint intersection, computed once per obstacle and scan.
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum FootprintRays {
+    /// Cylinder: origin minus centre `d` and `|d|^2 - radius^2`.
+    Cylinder { d: Vector2<f64>, c: f64 },
+    /// Box: the yaw's `(sin, cos)`, the origin in the box frame and the half extents.
+    Box {
+        sin_cos: (f64, f64),
+        o: [f64; 2],
+        h: [f64; 2],
+    },
+}
+
+impl FootprintRays {
+    /// Entry and exit distances of the ray along the unit vector `dir`, with
+    /// `t_exit > max(t_entry, 0)`, or `None` when it misses.
+    #[inline]
+    pub(crate) fn interval(&self, dir: &Vector2<f64>) -> Option<(f64, f64)> {
+        match *self {
+            Self::Cylinder { d, c } => {
                 let b = d.dot(dir);
-                let c = d.norm_squared() - radius_m * radius_m;
                 let disc = b * b - c;
                 if disc < 0.0 {
                     return None;
@@ -254,11 +294,12 @@ impl Obstacle {
                 let (t0, t1) = (-b - sq, -b + sq);
                 (t1 > 0.0).then_some((t0, t1))
             }
-            ObstacleShape::Box { half_x_m, half_y_m } => {
-                // (s, c) given by the caller
-                let o = [c * d.x + s * d.y, -s * d.x + c * d.y];
+            Self::Box {
+                sin_cos: (s, c),
+                o,
+                h,
+            } => {
                 let v = [c * dir.x + s * dir.y, -s * dir.x + c * dir.y];
-                let h = [half_x_m, half_y_m];
                 let (mut t0, mut t1) = (f64::NEG_INFINITY, f64::INFINITY);
                 for k in 0..2 {
                     if v[k].abs() < 1e-15 {
