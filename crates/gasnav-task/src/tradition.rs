@@ -12,7 +12,8 @@
 //! that. Before an action is taken, the footprint (from the robot model, grown by
 //! `safety_margin_m`) is moved along that action's unicycle arc for `safety_horizon_s` and
 //! tested against the scan's band points; an unsafe action is replaced by the next preference
-//! (the chosen turn, the other turn, forward), and by `Stop` when none is safe.
+//! (the chosen turn, the other turn, forward), first with the margin and then without it, and
+//! by `Stop` when none is safe.
 
 use crate::error::Result;
 use crate::policy::{Policy, PolicyInput, steer_toward};
@@ -71,11 +72,10 @@ impl TraditionPolicy {
         }
     }
 
-    /// `true` when `action` keeps the grown footprint clear of every near point.
-    fn is_safe(&self, action: Action, robot: &RobotModel) -> bool {
+    /// `true` when `action` keeps the footprint grown by `m` clear of every near point.
+    fn is_safe(&self, action: Action, robot: &RobotModel, m: f64) -> bool {
         let c = self.vfh.config();
         let f = &robot.footprint;
-        let m = c.safety_margin_m;
         let vel = BodyVelocity::from_wheels(robot, action.wheel_speeds());
         let start = Pose2::new(0.0, 0.0, 0.0);
         for k in 0..=SWEEP_STEPS {
@@ -153,9 +153,14 @@ impl Policy for TraditionPolicy {
         let reach =
             2.0 * f.circumscribed_radius_m() + v_max * c.safety_horizon_s + c.safety_margin_m;
         self.collect_near_points(input, reach);
-        for action in [preferred, first_turn, other_turn, Action::Forward] {
-            if self.is_safe(action, input.robot) {
-                return Ok(action);
+        // First with the safety margin, then touching-free only (a robot parked next to a box
+        // must still be able to turn away from it).
+        let margin0 = self.vfh.config().safety_margin_m;
+        for margin in [margin0, 0.0] {
+            for action in [preferred, first_turn, other_turn, Action::Forward] {
+                if self.is_safe(action, input.robot, margin) {
+                    return Ok(action);
+                }
             }
         }
         Ok(Action::Stop)

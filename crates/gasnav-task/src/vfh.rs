@@ -74,18 +74,18 @@ impl Default for VfhConfig {
         Self {
             sectors: 72,
             azimuth_bins: 360,
-            window_radius_m: 1.0,
-            robot_radius_m: 0.105,
-            safety_distance_m: 0.08,
+            window_radius_m: 0.5,
+            robot_radius_m: 0.1,
+            safety_distance_m: 0.03,
             band_min_m: 0.05,
             band_max_m: 0.5,
-            threshold_high: 0.4,
-            threshold_low: 0.3,
+            threshold_high: 0.5,
+            threshold_low: 0.4,
             wide_valley_sectors: 16,
             mu_target: 5.0,
             mu_heading: 2.0,
             mu_previous: 2.0,
-            safety_horizon_s: 1.0,
+            safety_horizon_s: 0.5,
             safety_margin_m: 0.03,
         }
     }
@@ -409,8 +409,8 @@ mod tests {
     #[test]
     fn wall_ahead_blocks_and_deviates() {
         let mut vfh = Vfh::new(VfhConfig::default()).unwrap();
-        // A wall 0.35 m ahead, 1 m wide, centred: straight ahead is blocked.
-        let pts = wall_points(0.35, -0.5, 0.5);
+        // A wall 0.3 m ahead, 1 m wide, centred: straight ahead is blocked.
+        let pts = wall_points(0.3, -0.5, 0.5);
         let d = vfh.decide(&pts, Vector3::zeros(), 0.0);
         assert!(!d.ahead_free);
         assert!(d.deviated);
@@ -419,7 +419,7 @@ mod tests {
             dir.abs() > 0.8,
             "must turn well away from the wall, got {dir}"
         );
-        assert!((d.nearest_m - 0.35).abs() < 1e-3);
+        assert!((d.nearest_m - 0.3).abs() < 1e-3);
     }
 
     #[test]
@@ -440,7 +440,7 @@ mod tests {
     fn obstacle_on_the_right_prefers_left_gap() {
         let mut vfh = Vfh::new(VfhConfig::default()).unwrap();
         // Wall ahead from y = -0.8 to y = 0.1: the free side is the left (+y).
-        let pts = wall_points(0.4, -0.8, 0.1);
+        let pts = wall_points(0.3, -0.8, 0.1);
         let d = vfh.decide(&pts, Vector3::zeros(), 0.0);
         assert!(d.direction_rad.unwrap() > 0.0, "{d:?}");
     }
