@@ -60,9 +60,53 @@ pub fn fast_atan2(y: f32, x: f32) -> f32 {
     if y < 0.0 { -r } else { r }
 }
 
+/// [`fast_atan2`] for `x >= 0` (or NaN): the same bits without the `x < 0` reflection, for
+/// elevations `atan2(z, sqrt(x^2 + y^2))`.
+#[must_use]
+#[inline]
+pub(crate) fn fast_atan2_right_half(y: f32, x_nonneg: f32) -> f32 {
+    const A1: f32 = 0.999_866;
+    const A3: f32 = -0.330_299_5;
+    const A5: f32 = 0.180_141;
+    const A7: f32 = -0.085_133;
+    const A9: f32 = 0.020_835_1;
+    let ax = x_nonneg;
+    let ay = y.abs();
+    let big = ax.max(ay);
+    let small = ax.min(ay);
+    let ratio = if big > 0.0 { small / big } else { 0.0 };
+    let s = ratio * ratio;
+    let mut r = ratio * (A1 + s * (A3 + s * (A5 + s * (A7 + s * A9))));
+    if ay > ax {
+        r = FRAC_PI_2 - r;
+    }
+    if y < 0.0 { -r } else { r }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn right_half_atan2_has_the_same_bits() {
+        for k in 0..100_000 {
+            let a = -1.6 + 3.2 * (k as f32 + 0.25) / 100_000.0;
+            for radius in [0.0_f32, 1e-3, 0.7, 13.0, 99.0] {
+                let (y, x) = (radius * a.sin(), (radius * a.cos()).abs());
+                assert_eq!(
+                    fast_atan2_right_half(y, x).to_bits(),
+                    fast_atan2(y, x).to_bits(),
+                    "y = {y}, x = {x}"
+                );
+            }
+        }
+        for (y, x) in [(0.0, 0.0), (-0.0, 0.0), (1.0, 0.0), (-1.0, 0.0), (0.0, 5.0)] {
+            assert_eq!(
+                fast_atan2_right_half(y, x).to_bits(),
+                fast_atan2(y, x).to_bits()
+            );
+        }
+    }
 
     #[test]
     fn fast_atan2_error_is_bounded_on_a_dense_circle() {

@@ -5,6 +5,7 @@ use nalgebra::{Isometry2, Point2, Point3};
 
 use crate::error::Result;
 use crate::guidance::{GuidanceConfig, GuidanceEncoder, GuidanceInfo};
+use crate::organized::OrganizedScanGeometry;
 use crate::range_image::{RangeImageConfig, RangeImageEncoder, RangeImageStats};
 
 /// Writes two-channel frames: channel 0 = E, channel 1 = K; owns its frame buffer.
@@ -66,6 +67,25 @@ impl FrameEncoder {
     ) -> Result<(&[f32], RangeImageStats, GuidanceInfo)> {
         let (e, k) = self.frame.split_at_mut(self.range.image_len());
         let stats = self.range.encode(points, e)?;
+        let info = self.guidance.encode(map_from_robot, goal_in_map, k)?;
+        Ok((&self.frame, stats, info))
+    }
+
+    /// [`encode`](Self::encode) from an organised scan (`[channel][column]` ranges, NaN = no
+    /// return) via [`RangeImageEncoder::encode_organized`]; allocates nothing.
+    ///
+    /// # Errors
+    /// As [`RangeImageEncoder::encode_organized`] and [`GuidanceEncoder::encode`]; the frame is
+    /// unspecified on error.
+    pub fn encode_organized(
+        &mut self,
+        ranges_m: &[f32],
+        geometry: &OrganizedScanGeometry,
+        map_from_robot: &Isometry2<f64>,
+        goal_in_map: &Point2<f64>,
+    ) -> Result<(&[f32], RangeImageStats, GuidanceInfo)> {
+        let (e, k) = self.frame.split_at_mut(self.range.image_len());
+        let stats = self.range.encode_organized(ranges_m, geometry, e)?;
         let info = self.guidance.encode(map_from_robot, goal_in_map, k)?;
         Ok((&self.frame, stats, info))
     }

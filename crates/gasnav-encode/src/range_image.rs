@@ -28,7 +28,7 @@
 use nalgebra::Point3;
 use serde::{Deserialize, Serialize};
 
-use crate::angle::fast_atan2;
+use crate::angle::{fast_atan2, fast_atan2_right_half};
 use crate::error::{EncodeError, Result, invalid};
 
 /// Layout and limits of the range image E.
@@ -222,6 +222,19 @@ fn floor_small(x: f32) -> f32 {
     if rounded > x { rounded - 1.0 } else { rounded }
 }
 
+/// `x as u32` for an integer-valued `x` in `[0, 2^24)` from its bit pattern: vectorises with
+/// baseline SSE2, where Rust's saturating float-to-int `as` stays a scalar conversion per lane.
+/// Below 2^23, `x + 2^23` has exponent 23 and `x` as its mantissa; in `[2^23, 2^24)` `x` itself
+/// has exponent 23 and `x - 2^23` as its mantissa.
+#[inline(always)]
+fn exact_index(x: f32) -> u32 {
+    const TWO_23: f32 = 8_388_608.0;
+    const TWO_23_BITS: u32 = 0x4B00_0000; // bits of 2^23
+    let low = (x + TWO_23).to_bits().wrapping_sub(TWO_23_BITS);
+    let high = x.to_bits().wrapping_sub(TWO_23_BITS).wrapping_add(1 << 23);
+    if x < TWO_23 { low } else { high }
+}
+
 /// Points binned per batch: small enough for the stack, big enough to vectorise.
 const BATCH: usize = 64;
 /// Marks a dropped point in a batch.
@@ -290,7 +303,7 @@ impl RangeImageEncoder {
         let planar = planar_sq.sqrt();
         let range = (planar_sq + z * z).sqrt();
         let azimuth = fast_atan2(y, x);
-        let elevation = fast_atan2(z, planar);
+        let elevation = fast_atan2_right_half(z, planar);
         // Eq. 5, in the float domain (exact: all values are integers below 2^24)
         // so the loop vectorises; one float-to-int conversion per point.
         let mut h = floor_small((azimuth - self.azimuth_min) * self.columns_per_rad);
@@ -309,7 +322,7 @@ impl RangeImageEncoder {
             & (v >= 0.0)
             & (v < rows);
         let index = if keep {
-            (v * columns + h) as i32 as u32
+            exact_index(v * columns + h)
         } else {
             DROPPED
         };
@@ -413,6 +426,16 @@ impl RangeImageEncoder {
 #[cfg(test)]
 mod tests {
     use super::floor_small;
+
+    #[test]
+    fn exact_index_matches_as_cast() {
+        let samples = (0..200_000_u32)
+            .chain((0..200_000).map(|k| 8_388_608 - 100_000 + k))
+            .chain((0..100_000).map(|k| 16_777_215 - k));
+        for n in samples {
+            assert_eq!(super::exact_index(n as f32), n, "n = {n}");
+        }
+    }
 
     #[test]
     fn floor_small_matches_floor() {

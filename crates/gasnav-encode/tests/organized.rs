@@ -6,8 +6,12 @@
     reason = "tests and benches fail loudly on setup errors"
 )]
 
-use gasnav_encode::{EncodeError, OrganizedScanGeometry, RangeImageConfig, RangeImageEncoder};
+use gasnav_encode::{
+    EncodeError, FrameEncoder, GuidanceConfig, OrganizedScanGeometry, RangeImageConfig,
+    RangeImageEncoder,
+};
 use nalgebra::Point3;
+use nalgebra::{Isometry2, Point2, Vector2};
 
 /// Range along a ray from a sensor 0.2 m above the floor at (1.0, -0.5) in a
 /// 4 m x 3 m room of height 2.5 m, with a box-like bump: a deterministic,
@@ -295,4 +299,35 @@ fn geometry_loads_from_toml() {
     assert_eq!(g, OrganizedScanGeometry::vlp16(900));
     g.validate().unwrap();
     assert!(toml::from_str::<OrganizedScanGeometry>("colums = 900").is_err());
+}
+
+#[test]
+fn frame_encoder_organised_frame_matches_point_frame() {
+    let geometry = OrganizedScanGeometry::default();
+    let range = RangeImageConfig {
+        columns: 360,
+        ..RangeImageConfig::default()
+    };
+    let mut a = FrameEncoder::new(range.clone(), GuidanceConfig::default()).unwrap();
+    let mut b = FrameEncoder::new(range, GuidanceConfig::default()).unwrap();
+    let ranges = organised_scan(&geometry);
+    let points = points_of(&ranges, &geometry);
+    let robot = Isometry2::new(Vector2::new(0.5, -0.2), 0.7);
+    let goal = Point2::new(2.0, 1.0);
+    let (fa, sa, ga) = a.encode(&points, &robot, &goal).unwrap();
+    let (fb, sb, gb) = b
+        .encode_organized(&ranges, &geometry, &robot, &goal)
+        .unwrap();
+    assert_eq!(sa.points_used, sb.points_used);
+    assert_eq!(ga, gb);
+    assert_eq!(fa.len(), fb.len());
+    let half = fa.len() / 2;
+    assert_eq!(fa[half..], fb[half..], "K is identical");
+    for (x, y) in fa[..half].iter().zip(&fb[..half]) {
+        assert!((x - y).abs() <= 1e-6 * x.abs(), "{x} vs {y}");
+    }
+    assert!(matches!(
+        b.encode_organized(&ranges[1..], &geometry, &robot, &goal),
+        Err(EncodeError::BufferLength { .. })
+    ));
 }
