@@ -21,6 +21,9 @@ use crate::vfh::{Vfh, VfhConfig, VfhDecision};
 use gasnav_sim::{Action, BodyVelocity, Pose2, RobotModel, integrate_unicycle};
 use nalgebra::{Point2, Vector3};
 
+/// A chosen direction farther than this from the heading counts as "behind", rad.
+const BEHIND_RAD: f64 = 2.6;
+
 /// Sub-steps of the swept-footprint check per look-ahead.
 const SWEEP_STEPS: usize = 6;
 
@@ -32,6 +35,9 @@ pub struct TraditionPolicy {
     align_tolerance_rad: f64,
     last: Option<VfhDecision>,
     near_points: Vec<Point2<f64>>,
+    /// The turn of the previous decision, kept while turning toward a direction near ±pi (the
+    /// sign of such a direction flips from one scan to the next).
+    last_turn: Option<Action>,
 }
 
 impl TraditionPolicy {
@@ -45,6 +51,7 @@ impl TraditionPolicy {
             align_tolerance_rad: 0.15,
             last: None,
             near_points: Vec::new(),
+            last_turn: None,
         })
     }
 
@@ -78,8 +85,13 @@ impl TraditionPolicy {
         let f = &robot.footprint;
         let vel = BodyVelocity::from_wheels(robot, action.wheel_speeds());
         let start = Pose2::new(0.0, 0.0, 0.0);
+        let horizon_s = if action == Action::Forward {
+            c.forward_horizon_s
+        } else {
+            c.safety_horizon_s
+        };
         for k in 0..=SWEEP_STEPS {
-            let t = c.safety_horizon_s * k as f64 / SWEEP_STEPS as f64;
+            let t = horizon_s * k as f64 / SWEEP_STEPS as f64;
             let pose = integrate_unicycle(&start, vel, t);
             let (s, co) = pose.yaw_rad.sin_cos();
             for p in &self.near_points {
@@ -109,6 +121,7 @@ impl Policy for TraditionPolicy {
     fn reset(&mut self, _seed: u64) {
         self.vfh.reset();
         self.last = None;
+        self.last_turn = None;
     }
 
     fn act(&mut self, input: &PolicyInput<'_>) -> Result<Action> {
@@ -139,8 +152,15 @@ impl Policy for TraditionPolicy {
                 }
             }
         };
-        let side = decision.direction_rad.unwrap_or(1.0);
-        let first_turn = turn_toward(side);
+        let behind = decision.direction_rad.is_none_or(|d| d.abs() > BEHIND_RAD);
+        let preferred = match (preferred, self.last_turn) {
+            (Action::TurnLeft | Action::TurnRight, Some(last)) if behind => last,
+            _ => preferred,
+        };
+        let first_turn = match preferred {
+            Action::TurnLeft | Action::TurnRight => preferred,
+            _ => turn_toward(decision.direction_rad.unwrap_or(1.0)),
+        };
         let other_turn = if first_turn == Action::TurnLeft {
             Action::TurnRight
         } else {
@@ -150,19 +170,26 @@ impl Policy for TraditionPolicy {
         let f = &input.robot.footprint;
         let c = self.vfh.config();
         let v_max = input.robot.wheel_radius_m * 5.0;
-        let reach =
-            2.0 * f.circumscribed_radius_m() + v_max * c.safety_horizon_s + c.safety_margin_m;
+        let reach = 2.0 * f.circumscribed_radius_m()
+            + v_max * c.safety_horizon_s.max(c.forward_horizon_s)
+            + c.safety_margin_m;
         self.collect_near_points(input, reach);
         // First with the safety margin, then touching-free only (a robot parked next to a box
         // must still be able to turn away from it).
         let margin0 = self.vfh.config().safety_margin_m;
-        for margin in [margin0, 0.0] {
+        let mut chosen = Action::Stop;
+        'search: for margin in [margin0, 0.0] {
             for action in [preferred, first_turn, other_turn, Action::Forward] {
                 if self.is_safe(action, input.robot, margin) {
-                    return Ok(action);
+                    chosen = action;
+                    break 'search;
                 }
             }
         }
-        Ok(Action::Stop)
+        self.last_turn = match chosen {
+            Action::TurnLeft | Action::TurnRight => Some(chosen),
+            _ => None,
+        };
+        Ok(chosen)
     }
 }

@@ -67,6 +67,10 @@ pub struct VfhConfig {
     pub safety_horizon_s: f64,
     /// Margin added around the footprint in the swept-footprint check, m.
     pub safety_margin_m: f64,
+    /// Look-ahead of the swept-footprint check for `Forward`, s: longer than for the turns, so
+    /// the robot stops early enough to still turn away (turning swings the front corners
+    /// forward by up to ~0.15 m).
+    pub forward_horizon_s: f64,
 }
 
 impl Default for VfhConfig {
@@ -87,6 +91,7 @@ impl Default for VfhConfig {
             mu_previous: 2.0,
             safety_horizon_s: 0.5,
             safety_margin_m: 0.03,
+            forward_horizon_s: 1.0,
         }
     }
 }
@@ -124,6 +129,7 @@ impl VfhConfig {
             ("vfh.mu_previous", self.mu_previous),
             ("vfh.safety_horizon_s", self.safety_horizon_s),
             ("vfh.safety_margin_m", self.safety_margin_m),
+            ("vfh.forward_horizon_s", self.forward_horizon_s),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return bad(field, "must be finite and non-negative");
