@@ -14,7 +14,7 @@
 //!    expert's own hint), the expert proposes a new goal from the new readings. A goal is also
 //!    proposed at every reset. Navigation-only and Raw Data modes use the source as the goal;
 //! 7. the LiDAR scans (16 x 1800 beams by default) and the frame is encoded: channel 0 the
-//!    range image E, channel 1 the guidance image K of the new goal (Raw Data mode: the
+//!    range image E (from the scan's organised ranges), channel 1 the guidance image K of the new goal (Raw Data mode: the
 //!    raw-concentration image), `[channel][row][column]` f32.
 //!
 //! The episode seed is split into independent streams (scene, expert, gas, LiDAR; see
@@ -26,7 +26,9 @@ use crate::error::{Result, TaskError};
 use crate::info::{RingReading, StepInfo};
 use crate::metrics::{EpisodeOutcome, EpisodeSummary};
 use crate::seeds::{Component, EVALUATION_SEED_BIT, component_rng, component_seed};
-use gasnav_encode::{ConcentrationImageEncoder, GuidanceEncoder, RangeImageEncoder};
+use gasnav_encode::{
+    ConcentrationImageEncoder, GuidanceEncoder, OrganizedScanGeometry, RangeImageEncoder,
+};
 use gasnav_expert::{Expert, GasObservation, RingSample, SearchArea};
 use gasnav_plume::{
     Bounds2, ConcentrationField, FilamentModel, GaussianPlume, Grid2, GridPlume, IsotropicGaussian,
@@ -89,6 +91,7 @@ pub struct GasSearchEnv {
     caster: FastCaster,
     scan: LidarScan,
     range: RangeImageEncoder,
+    geometry: OrganizedScanGeometry,
     guidance: GuidanceEncoder,
     concentration_image: ConcentrationImageEncoder,
     ring: SensorRing,
@@ -148,6 +151,16 @@ impl GasSearchEnv {
         }
         let scan = LidarScan::new(&config.lidar)?;
         let range = RangeImageEncoder::new(config.image.range.clone())?;
+        // E is encoded from the scan's organised ranges (one per beam, known directions): the
+        // same image as from its points, without an arctangent per point.
+        let geometry = OrganizedScanGeometry {
+            channels: config.lidar.channels,
+            columns: config.lidar.columns,
+            min_elevation_rad: config.lidar.min_elevation_rad,
+            max_elevation_rad: config.lidar.max_elevation_rad,
+            azimuth_start_rad: -std::f64::consts::PI,
+        };
+        geometry.validate()?;
         let guidance = GuidanceEncoder::new(config.image.guidance.clone(), &config.image.range)?;
         let concentration_image = ConcentrationImageEncoder::new(
             config.image.concentration.clone(),
@@ -177,6 +190,7 @@ impl GasSearchEnv {
             robot,
             scan,
             range,
+            geometry,
             guidance,
             concentration_image,
             ring,
@@ -391,14 +405,14 @@ impl GasSearchEnv {
         let Some(episode) = self.episode.as_mut() else {
             return Err(TaskError::NotReset);
         };
-        let points =
-            episode
-                .world
-                .scan(&mut self.caster, &mut self.scan, &mut episode.lidar_rng)?;
+        episode
+            .world
+            .scan(&mut self.caster, &mut self.scan, &mut episode.lidar_rng)?;
         let map_from_robot = episode.world.pose().to_isometry2();
         let n = self.range.image_len();
         let (e, k) = self.frame.split_at_mut(n);
-        self.range.encode(points, e)?;
+        self.range
+            .encode_organized(self.scan.ranges_m(), &self.geometry, e)?;
         if self.config.guidance.mode == GuidanceMode::RawData {
             self.raw_positions.clear();
             self.raw_values.clear();
