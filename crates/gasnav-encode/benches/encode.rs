@@ -96,7 +96,7 @@ fn cpu_seconds() -> Option<f64> {
 
 /// CPU time per call of `f`, over at least one CPU second: unlike criterion's wall time it
 /// does not count the time other processes hold the core.
-fn cpu_per_call(mut f: impl FnMut()) -> Option<f64> {
+fn cpu_per_call(mut f: impl FnMut()) -> Option<(f64, u64)> {
     let start = cpu_seconds()?;
     let mut calls = 0_u64;
     loop {
@@ -106,7 +106,7 @@ fn cpu_per_call(mut f: impl FnMut()) -> Option<f64> {
         calls += 100;
         let spent = cpu_seconds()? - start;
         if spent >= 1.0 {
-            return Some(spent / calls as f64);
+            return Some((spent / calls as f64, calls));
         }
     }
 }
@@ -135,9 +135,9 @@ fn cpu_probe(_c: &mut Criterion) {
                     .unwrap(),
             );
         });
-        if let (Some(p), Some(o)) = (points_s, organized_s) {
+        if let (Some((p, pn)), Some((o, on))) = (points_s, organized_s) {
             eprintln!(
-                "cpu_probe range_image_16x1800 M{columns}: points {:.1} µs CPU/call, organized {:.1} µs CPU/call",
+                "cpu_probe range_image_16x1800 M{columns}: points {:.1} µs CPU/call ({pn} calls), organized {:.1} µs CPU/call ({on} calls)",
                 p * 1e6,
                 o * 1e6
             );

@@ -235,17 +235,22 @@ impl RangeImageEncoder {
                 let Some(block) = ranges_m.get(first..first + n) else {
                     continue;
                 };
-                // A full, fixed-size block (NaN-padded) so the filter below has no remainder loop.
-                if let Some(head) = beams.get_mut(..n) {
-                    head.copy_from_slice(block);
-                }
-                if let Some(tail) = beams.get_mut(n..) {
-                    tail.fill(f32::NAN);
-                }
+                // A full, fixed-size block (the last one NaN-padded) so the filter below has no
+                // remainder loop.
+                let full: &[f32; BLOCK] = match block.try_into() {
+                    Ok(full) => full,
+                    Err(_) => {
+                        beams.fill(f32::NAN);
+                        if let Some(head) = beams.get_mut(..n) {
+                            head.copy_from_slice(block);
+                        }
+                        &beams
+                    }
+                };
                 // Branch-free filter: dropped beams become +inf, which no pixel minimum sees.
                 for ((value, beam), bin) in values
                     .chunks_exact_mut(LANES)
-                    .zip(beams.chunks_exact(LANES))
+                    .zip(full.chunks_exact(LANES))
                     .zip(bins.chunks_exact(LANES))
                 {
                     for lane in 0..LANES {

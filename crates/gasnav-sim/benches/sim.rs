@@ -133,7 +133,7 @@ fn cpu_probe(_c: &mut Criterion) {
             }
         };
         eprintln!(
-            "cpu_probe fast_scan_16x1800/{name}: {:.1} µs CPU/scan",
+            "cpu_probe fast_scan_16x1800/{name}: {:.1} µs CPU/scan ({calls} scans)",
             per_call * 1e6
         );
     }
