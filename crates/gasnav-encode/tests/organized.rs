@@ -165,6 +165,12 @@ fn organised_path_matches_point_path_with_windows_and_offsets() {
         ..RangeImageConfig::default()
     };
     assert_paths_agree(config, &geometry);
+    // A coarse scan into a finer image (more image columns than scan columns).
+    let config = RangeImageConfig {
+        columns: 1800,
+        ..RangeImageConfig::default()
+    };
+    assert_paths_agree(config, &OrganizedScanGeometry::vlp16(360));
 }
 
 #[test]
