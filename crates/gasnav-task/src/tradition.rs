@@ -24,8 +24,8 @@ use nalgebra::{Point2, Vector3};
 /// A chosen direction farther than this from the heading counts as "behind", rad.
 const BEHIND_RAD: f64 = 2.6;
 
-/// Sub-steps of the swept-footprint check per look-ahead.
-const SWEEP_STEPS: usize = 6;
+/// Checked poses per second of look-ahead in the swept-footprint check.
+const SWEEP_STEPS_PER_S: f64 = 12.0;
 
 /// VFH+ navigator following the local goal (the Tradition baseline).
 #[derive(Debug, Clone)]
@@ -79,20 +79,27 @@ impl TraditionPolicy {
         }
     }
 
-    /// `true` when `action` keeps the footprint grown by `m` clear of every near point.
-    fn is_safe(&self, action: Action, robot: &RobotModel, m: f64) -> bool {
-        let c = self.vfh.config();
+    /// `true` when the footprint grown by `m`, driven from `start` with `wheels` for
+    /// `horizon_s`, stays clear of every near point.
+    fn sweep_clear(
+        &self,
+        robot: &RobotModel,
+        start: &Pose2,
+        action: Action,
+        horizon_s: f64,
+        m: f64,
+    ) -> bool {
         let f = &robot.footprint;
         let vel = BodyVelocity::from_wheels(robot, action.wheel_speeds());
-        let start = Pose2::new(0.0, 0.0, 0.0);
-        let horizon_s = if action == Action::Forward {
-            c.forward_horizon_s
+        let steps = if action == Action::Stop || horizon_s <= 0.0 {
+            0
         } else {
-            c.safety_horizon_s
+            // About 0.04 rad (turns) or 7 mm (forward) between checked poses.
+            ((horizon_s * SWEEP_STEPS_PER_S).ceil() as usize).max(1)
         };
-        for k in 0..=SWEEP_STEPS {
-            let t = horizon_s * k as f64 / SWEEP_STEPS as f64;
-            let pose = integrate_unicycle(&start, vel, t);
+        for k in 0..=steps {
+            let t = horizon_s * k as f64 / steps.max(1) as f64;
+            let pose = integrate_unicycle(start, vel, t);
             let (s, co) = pose.yaw_rad.sin_cos();
             for p in &self.near_points {
                 let (dx, dy) = (p.x - pose.x_m, p.y - pose.y_m);
@@ -105,11 +112,38 @@ impl TraditionPolicy {
                     return false;
                 }
             }
-            if action == Action::Stop {
-                break;
-            }
         }
         true
+    }
+
+    /// `true` when `action` keeps the footprint grown by `m` clear of every near point; for
+    /// `Forward` also: from where it ends, one of the turns can still sweep `escape_turn_s`
+    /// without contact (the robot cannot reverse, so it must not drive into a pocket).
+    fn is_safe(&self, action: Action, robot: &RobotModel, m: f64) -> bool {
+        let c = self.vfh.config();
+        let start = Pose2::new(0.0, 0.0, 0.0);
+        if action == Action::Stop {
+            return self.sweep_clear(robot, &start, action, 0.0, m);
+        }
+        if action != Action::Forward {
+            // A turn must also be continuable: the same arc for `escape_turn_s` more.
+            return self.sweep_clear(robot, &start, action, c.safety_horizon_s, m)
+                && self.sweep_clear(
+                    robot,
+                    &start,
+                    action,
+                    c.safety_horizon_s + c.escape_turn_s,
+                    0.0,
+                );
+        }
+        if !self.sweep_clear(robot, &start, action, c.forward_horizon_s, m) {
+            return false;
+        }
+        let vel = BodyVelocity::from_wheels(robot, action.wheel_speeds());
+        let end = integrate_unicycle(&start, vel, c.safety_horizon_s);
+        [Action::TurnLeft, Action::TurnRight]
+            .into_iter()
+            .any(|turn| self.sweep_clear(robot, &end, turn, c.escape_turn_s, 0.0))
     }
 }
 
@@ -191,5 +225,85 @@ impl Policy for TraditionPolicy {
             _ => None,
         };
         Ok(chosen)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::info::StepInfo;
+    use gasnav_sac::ObservationSpec;
+    use nalgebra::{Isometry3, Point3};
+
+    fn input<'a>(
+        info: &'a StepInfo,
+        scan: &'a [Point3<f32>],
+        mount: &'a Isometry3<f64>,
+        robot: &'a RobotModel,
+    ) -> PolicyInput<'a> {
+        PolicyInput {
+            frame: &[],
+            spec: ObservationSpec {
+                channels: 2,
+                height: 1,
+                width: 1,
+                history: 1,
+            },
+            info,
+            scan,
+            lidar_mount: mount,
+            robot,
+        }
+    }
+
+    /// A wall across the robot's path at `x` (base frame), as LiDAR points at 0.1–0.3 m height.
+    fn wall(x: f32, mount: &Isometry3<f64>) -> Vec<Point3<f32>> {
+        let t = mount.translation.vector;
+        let mut v = Vec::new();
+        for i in -60..=60 {
+            for z in [0.1_f32, 0.2, 0.3] {
+                v.push(Point3::new(x - t.x as f32, i as f32 * 0.01, z - t.z as f32));
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn drives_forward_to_a_free_goal_and_not_into_a_wall() {
+        let robot = RobotModel::burger().unwrap();
+        let mount = robot.lidar_mount;
+        let mut info = StepInfo::empty();
+        info.goal = Point2::new(2.0, 0.0);
+        let mut policy = TraditionPolicy::new(VfhConfig::default()).unwrap();
+        let free = policy.act(&input(&info, &[], &mount, &robot)).unwrap();
+        assert_eq!(free, Action::Forward);
+        // The footprint's front is 0.038 m ahead of the axle: a wall 0.1 m ahead leaves 6 cm.
+        let pts = wall(0.1, &mount);
+        policy.reset(0);
+        let near = policy.act(&input(&info, &pts, &mount, &robot)).unwrap();
+        assert_ne!(near, Action::Forward);
+        let far = wall(1.5, &mount);
+        policy.reset(0);
+        assert_eq!(
+            policy.act(&input(&info, &far, &mount, &robot)).unwrap(),
+            Action::Forward
+        );
+    }
+
+    #[test]
+    fn goal_behind_turns_one_way_consistently() {
+        let robot = RobotModel::burger().unwrap();
+        let mount = robot.lidar_mount;
+        let mut info = StepInfo::empty();
+        info.goal = Point2::new(-2.0, 0.001);
+        let mut policy = TraditionPolicy::new(VfhConfig::default()).unwrap();
+        let first = policy.act(&input(&info, &[], &mount, &robot)).unwrap();
+        assert!(matches!(first, Action::TurnLeft | Action::TurnRight));
+        info.goal = Point2::new(-2.0, -0.001);
+        let second = policy.act(&input(&info, &[], &mount, &robot)).unwrap();
+        assert_eq!(
+            first, second,
+            "no dithering between turns for a goal behind"
+        );
     }
 }

@@ -71,6 +71,9 @@ pub struct VfhConfig {
     /// the robot stops early enough to still turn away (turning swings the front corners
     /// forward by up to ~0.15 m).
     pub forward_horizon_s: f64,
+    /// `Forward` is taken only if, after one control period of it, a turn in one direction
+    /// sustained for this long stays contact-free, s (3 s turns about 1.5 rad).
+    pub escape_turn_s: f64,
 }
 
 impl Default for VfhConfig {
@@ -78,7 +81,7 @@ impl Default for VfhConfig {
         Self {
             sectors: 72,
             azimuth_bins: 360,
-            window_radius_m: 0.5,
+            window_radius_m: 0.4,
             robot_radius_m: 0.1,
             safety_distance_m: 0.03,
             band_min_m: 0.05,
@@ -92,6 +95,7 @@ impl Default for VfhConfig {
             safety_horizon_s: 0.5,
             safety_margin_m: 0.03,
             forward_horizon_s: 1.0,
+            escape_turn_s: 3.0,
         }
     }
 }
@@ -130,6 +134,7 @@ impl VfhConfig {
             ("vfh.safety_horizon_s", self.safety_horizon_s),
             ("vfh.safety_margin_m", self.safety_margin_m),
             ("vfh.forward_horizon_s", self.forward_horizon_s),
+            ("vfh.escape_turn_s", self.escape_turn_s),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return bad(field, "must be finite and non-negative");
@@ -415,8 +420,8 @@ mod tests {
     #[test]
     fn wall_ahead_blocks_and_deviates() {
         let mut vfh = Vfh::new(VfhConfig::default()).unwrap();
-        // A wall 0.3 m ahead, 1 m wide, centred: straight ahead is blocked.
-        let pts = wall_points(0.3, -0.5, 0.5);
+        // A wall 0.2 m ahead, 1 m wide, centred: straight ahead is blocked.
+        let pts = wall_points(0.2, -0.5, 0.5);
         let d = vfh.decide(&pts, Vector3::zeros(), 0.0);
         assert!(!d.ahead_free);
         assert!(d.deviated);
@@ -425,7 +430,7 @@ mod tests {
             dir.abs() > 0.8,
             "must turn well away from the wall, got {dir}"
         );
-        assert!((d.nearest_m - 0.3).abs() < 1e-3);
+        assert!((d.nearest_m - 0.2).abs() < 1e-3);
     }
 
     #[test]
@@ -446,7 +451,7 @@ mod tests {
     fn obstacle_on_the_right_prefers_left_gap() {
         let mut vfh = Vfh::new(VfhConfig::default()).unwrap();
         // Wall ahead from y = -0.8 to y = 0.1: the free side is the left (+y).
-        let pts = wall_points(0.3, -0.8, 0.1);
+        let pts = wall_points(0.2, -0.8, 0.1);
         let d = vfh.decide(&pts, Vector3::zeros(), 0.0);
         assert!(d.direction_rad.unwrap() > 0.0, "{d:?}");
     }
@@ -457,7 +462,7 @@ mod tests {
         // Points at z = -0.05 in the velodyne frame: with the LiDAR 0.17 m above the floor they
         // sit at 0.12 m, inside the band.
         let pts: Vec<Point3<f32>> = (-30..=30)
-            .map(|i| Point3::new(0.3, i as f32 * 0.01, -0.05))
+            .map(|i| Point3::new(0.2, i as f32 * 0.01, -0.05))
             .collect();
         let d = vfh.decide(&pts, Vector3::new(0.0, 0.0, 0.17), 0.0);
         assert!(!d.ahead_free);
