@@ -183,6 +183,15 @@ struct Args {
     /// Entropy temperature (fixed for `paper`, initial for `modern`).
     #[arg(long)]
     alpha: Option<f32>,
+    /// Target entropy as a fraction of ln |A| (modern form with auto alpha).
+    #[arg(long)]
+    target_entropy_ratio: Option<f32>,
+    /// Fixed temperature (turns the modern form's auto-tuning off).
+    #[arg(long)]
+    fixed_alpha: bool,
+    /// Polyak factor of the target networks.
+    #[arg(long)]
+    tau: Option<f32>,
     /// Random-action warm-up, env steps.
     #[arg(long)]
     warmup: Option<u64>,
@@ -207,6 +216,9 @@ struct Args {
     /// Reward obstacle gain beta_d (paper 0.35).
     #[arg(long)]
     obstacle_gain: Option<f64>,
+    /// Reward guide gain beta_g, per m of approach (paper 0.07).
+    #[arg(long)]
+    guide_gain: Option<f64>,
     /// Evaluate every this many episodes (0 = never).
     #[arg(long)]
     eval_every: Option<u64>,
@@ -262,6 +274,11 @@ impl Args {
         set!(self.lr_q => t.sac.lr_q);
         set!(self.lr_v => t.sac.lr_v);
         set!(self.alpha => t.sac.alpha);
+        set!(self.target_entropy_ratio => t.sac.target_entropy_ratio);
+        set!(self.tau => t.sac.tau);
+        if self.fixed_alpha {
+            t.sac.auto_alpha = false;
+        }
         set!(self.warmup => t.warmup_steps);
         set!(self.gradient_steps => t.gradient_steps);
         set!(self.update_every => t.update_every);
@@ -284,10 +301,14 @@ impl Args {
         if self.lidar_columns.is_some() {
             c.lidar_columns = self.lidar_columns;
         }
-        if self.safe_distance_m.is_some() || self.obstacle_gain.is_some() {
+        if self.safe_distance_m.is_some()
+            || self.obstacle_gain.is_some()
+            || self.guide_gain.is_some()
+        {
             let r = c.reward.get_or_insert_with(RewardConfig::default);
             set!(self.safe_distance_m => r.safe_distance_m);
             set!(self.obstacle_gain => r.obstacle_gain);
+            set!(self.guide_gain => r.guide_gain);
         }
         if let Some(r) = &c.reward {
             r.validate()?;
@@ -529,6 +550,19 @@ fn truncate_csv(path: &Path, header: &str, keep: impl Fn(u64) -> bool) -> Result
     std::fs::write(path, out).with_context(|| format!("writing {}", path.display()))
 }
 
+/// The last `wall_s` cell of a metrics CSV (0 when there is none).
+fn last_wall_s(path: &Path) -> f64 {
+    std::fs::read_to_string(path)
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .skip(1)
+                .last()
+                .and_then(|l| l.rsplit(',').next().and_then(|c| c.parse().ok()))
+        })
+        .unwrap_or(0.0)
+}
+
 fn append(path: &Path) -> Result<std::fs::File> {
     std::fs::OpenOptions::new()
         .create(true)
@@ -690,7 +724,10 @@ fn main() -> Result<()> {
     }
     bar.set_position(trainer.episodes());
 
+    // Wall time continues across resumes: start from the last row written before the checkpoint.
+    let wall_offset_s = last_wall_s(&out.join("metrics.csv"));
     let started = Instant::now();
+    let wall = || wall_offset_s + started.elapsed().as_secs_f64();
     let mut last_ckpt = Instant::now();
     let mut collector = Collector::default();
     let mut recent: std::collections::VecDeque<(bool, bool)> = std::collections::VecDeque::new();
@@ -738,7 +775,7 @@ fn main() -> Result<()> {
                 f(mean(s.entropy)),
                 f(mean(s.mean_q)),
                 trainer.agent().updates(),
-                started.elapsed().as_secs_f64(),
+                wall(),
             )?;
             recent.push_back((success, collision));
             if recent.len() > 50 {
@@ -797,7 +834,7 @@ fn main() -> Result<()> {
                 f(ret),
                 f(m.snr.std),
                 m.episodes,
-                started.elapsed().as_secs_f64(),
+                wall(),
             )?;
             evals.flush()?;
             last_eval = format!(
@@ -847,7 +884,7 @@ fn main() -> Result<()> {
     }
     bar.finish_and_clear();
     plot(&out);
-    let wall = started.elapsed().as_secs_f64();
+    let wall = started.elapsed().as_secs_f64(); // this process
     let env_ms = 1e3 * env_time / env_steps_timed.max(1) as f64;
     let upd_ms = 1e3 * upd_time / upd_steps_timed.max(1) as f64;
     let summary = serde_json::json!({
@@ -855,6 +892,7 @@ fn main() -> Result<()> {
         "env_steps": trainer.env_steps(),
         "updates": trainer.agent().updates(),
         "wall_s_this_process": wall,
+        "wall_s_total": wall_offset_s + wall,
         "ms_per_step_without_update": env_ms,
         "ms_per_step_with_updates": upd_ms,
         "best": best,
