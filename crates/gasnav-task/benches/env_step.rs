@@ -3,12 +3,13 @@
 //! `env_step/<preset>`: one `GasSearchEnv::step` (world + plume + sensors + reward + goal
 //! schedule + 16 x 1800 scan + encoding), resets excluded from the timing. The robot alternates
 //! left and right turns so episodes rarely end. `stage/*`: each stage alone on the same
-//! scene: LiDAR scan, E + K encoding, plume (ring + centre read + advance), GFOA proposal,
+//! scene: LiDAR scan, E + K encoding (from points, and from the organised ranges the
+//! environment uses), plume (ring + centre read + advance), GFOA proposal,
 //! reward, and the Tradition (VFH+) decision.
 #![allow(clippy::unwrap_used, clippy::expect_used, reason = "benchmark setup")]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use gasnav_encode::{GuidanceEncoder, RangeImageEncoder};
+use gasnav_encode::{GuidanceEncoder, OrganizedScanGeometry, RangeImageEncoder};
 use gasnav_expert::{ExpertConfig, GasObservation, RingSample};
 use gasnav_plume::{ConcentrationField, GaussianSourceConfig, IsotropicGaussian, SensorRing};
 use gasnav_reward::{Reward, RewardInput};
@@ -81,6 +82,23 @@ fn stages(c: &mut Criterion) {
         b.iter(|| {
             let (e, k) = frame.split_at_mut(n);
             range.encode(black_box(&points), e).unwrap();
+            guidance.encode(&pose, &goal, k).unwrap();
+        });
+    });
+    let geometry = OrganizedScanGeometry {
+        channels: config.lidar.channels,
+        columns: config.lidar.columns,
+        min_elevation_rad: config.lidar.min_elevation_rad,
+        max_elevation_rad: config.lidar.max_elevation_rad,
+        azimuth_start_rad: -std::f64::consts::PI,
+    };
+    let ranges = scan.ranges_m().to_vec();
+    group.bench_function("encode_e_organized_and_k", |b| {
+        b.iter(|| {
+            let (e, k) = frame.split_at_mut(n);
+            range
+                .encode_organized(black_box(&ranges), &geometry, e)
+                .unwrap();
             guidance.encode(&pose, &goal, k).unwrap();
         });
     });
