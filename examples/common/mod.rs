@@ -18,8 +18,8 @@ use std::path::{Path, PathBuf};
 /// trained on, for the image shape).
 pub(crate) fn shipped_policy_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("assets")
-        .join("policy")
+        .join("policies")
+        .join("default")
 }
 
 /// A shipped policy, if one exists.
