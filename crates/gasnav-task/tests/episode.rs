@@ -190,3 +190,56 @@ fn policy_input_requires_reset() {
     p.reset(0);
     assert_eq!(p.name(), "tradition");
 }
+
+#[test]
+fn every_plume_model_runs_in_the_environment() {
+    use gasnav_plume::{FilamentConfig, WindPlumeConfig};
+    use gasnav_task::{GridModelConfig, PlumeModelConfig};
+    let models = [
+        PlumeModelConfig::WindPlume(WindPlumeConfig::default()),
+        PlumeModelConfig::Filament(FilamentConfig::default()),
+        PlumeModelConfig::Grid(GridModelConfig {
+            cell_size_m: 0.1,
+            ..GridModelConfig::default()
+        }),
+    ];
+    for plume in models {
+        let mut config = gasnav_task::preset_config("sr-4x4-10").unwrap();
+        config.plume = plume.clone();
+        config.lidar.columns = 360;
+        let mut env = GasSearchEnv::new(config).unwrap();
+        env.reset(21).unwrap();
+        let mut readings = 0.0;
+        for _ in 0..10 {
+            let out = env.step(Action::TurnLeft.index()).unwrap();
+            let info = env.info();
+            assert!(info.concentration.is_finite() && info.concentration >= 0.0);
+            assert!(info.ring.iter().all(|r| r.concentration.is_finite()));
+            readings += info.concentration + info.ring.iter().map(|r| r.concentration).sum::<f64>();
+            assert!(info.goal.x.is_finite() && info.goal.y.is_finite());
+            if out.done() {
+                break;
+            }
+        }
+        let field = env.field().expect("a gas field in expert mode");
+        // The plume advanced with the control period.
+        let steps = f64::from(env.info().step);
+        assert!((field.time_s() - 0.5 * steps).abs() < 1e-9, "{plume:?}");
+        let source = env.info().source;
+        let z = env.config().sensors.height_m;
+        match plume {
+            // The default wind blows along +x: 0.3 m downwind of the source there is gas.
+            PlumeModelConfig::WindPlume(_) => {
+                let p = nalgebra::Point3::new(source.x + 0.3, source.y, z);
+                assert!(field.concentration(&p) > 0.0);
+            }
+            // Diffusion reaches every free cell: the source cell and the robot read gas.
+            PlumeModelConfig::Grid(_) => {
+                let p = nalgebra::Point3::new(source.x, source.y, z);
+                assert!(field.concentration(&p) > 0.0);
+                assert!(readings > 0.0);
+            }
+            _ => {}
+        }
+    }
+}
