@@ -1,17 +1,17 @@
-//! General LiDAR caster on parry3d: every beam is a parry ray against every shape.
+//! General LiDAR caster on parry3d: every beam is cast against every shape.
 //!
-//! Cylinders are meshed with 128 facets (see `RayShape::Mesh` for why).
-//!
-//! Handles any parry shape: the room (floor, ceiling and wall slabs), upright boxes and cylinders,
-//! and user triangle meshes added with [`ParryCaster::add_mesh`]. Shapes are placed relative to the
-//! sensor in f64 before the f32 conversion. A bounding-sphere test skips shapes a beam cannot hit
-//! before the nearest hit found so far. This is the reference the fast caster is tested against,
-//! and the caster to use for non-prismatic geometry; it is slower by design.
+//! The room (floor, ceiling and wall slabs) and upright boxes are parry cuboids, user triangle
+//! meshes added with [`ParryCaster::add_mesh`] are parry meshes, and upright cylinders (oil drums)
+//! use an exact 3D ray-cylinder intersection in f64 (see `RayShape::Drum` for why). Shapes are
+//! placed relative to the sensor in f64 before the f32 conversion. A bounding-sphere test skips
+//! shapes a beam cannot hit before the nearest hit found so far. This is the reference the fast
+//! caster is tested against, and the caster to use for non-prismatic geometry; it is slower by
+//! design.
 
 use nalgebra::{Isometry3, Point3, Vector3};
 use parry3d::math::{Pose, Rot3, Vector};
 use parry3d::query::{Ray, RayCast};
-use parry3d::shape::{Cuboid, Cylinder, TriMesh};
+use parry3d::shape::{Cuboid, TriMesh};
 
 use crate::error::{Result, SimError};
 use crate::lidar::{LidarCaster, LidarScan};
@@ -22,13 +22,58 @@ const SLAB_M: f64 = 0.5;
 
 enum RayShape {
     Cuboid(Cuboid),
-    /// Cylinders are cast as fine triangle meshes: parry 0.31's support-map (GJK) ray cast on
-    /// `Cylinder` was measured to miss beams that hit the drum by up to a metre of range.
-    Mesh(Box<TriMesh>),
+    /// An upright cylinder, cast exactly in f64. parry 0.31 has no watertight option for it:
+    /// its support-map (GJK) ray cast on `Cylinder` was measured to miss beams that hit the drum
+    /// by up to a metre of range, and a faceted `TriMesh` leaks: parry's f32 ray-triangle test
+    /// is not watertight, so a beam crossing the shared diagonal of two side triangles can miss
+    /// both and return the drum's far side (12 cm too long in the caster proptest's regression
+    /// case `(2, 3667642966375302153, -0.48952444019398583)`).
+    Drum(Drum),
 }
 
-/// Facets around a drum's mesh: radial error r (1 - cos(pi / n)) = 0.06 mm at r = 0.2 m.
-const CYLINDER_FACETS: u32 = 128;
+/// An upright cylinder relative to the sensor: axis at `(x, y)`, from `z_lo` to `z_hi` (m).
+struct Drum {
+    x: f64,
+    y: f64,
+    z_lo: f64,
+    z_hi: f64,
+    radius: f64,
+}
+
+impl Drum {
+    /// Distance along the unit ray from the sensor (the origin) to the solid drum: 0 when the
+    /// sensor is inside, `None` on a miss.
+    fn cast(&self, dir: &Vector3<f64>) -> Option<f64> {
+        // Slab in z.
+        let (mut t0, mut t1) = if dir.z == 0.0 {
+            if !(self.z_lo..=self.z_hi).contains(&0.0) {
+                return None;
+            }
+            (f64::NEG_INFINITY, f64::INFINITY)
+        } else {
+            let (a, b) = (self.z_lo / dir.z, self.z_hi / dir.z);
+            (a.min(b), a.max(b))
+        };
+        // Infinite cylinder: |o + t d_xy - c|^2 = r^2 with o = 0, i.e. a t^2 - 2 b t + c = 0.
+        let a = dir.x * dir.x + dir.y * dir.y;
+        let c = self.x * self.x + self.y * self.y - self.radius * self.radius;
+        if a == 0.0 {
+            if c > 0.0 {
+                return None;
+            }
+        } else {
+            let b = self.x * dir.x + self.y * dir.y;
+            let disc = b * b - a * c;
+            if disc < 0.0 {
+                return None;
+            }
+            let sq = disc.sqrt();
+            t0 = t0.max((b - sq) / a);
+            t1 = t1.min((b + sq) / a);
+        }
+        (t1 >= t0 && t1 >= 0.0).then_some(t0.max(0.0))
+    }
+}
 
 /// A shape placed relative to the sensor, with its bounding sphere.
 struct Item {
@@ -67,6 +112,10 @@ impl ParryCaster {
     }
 
     /// Adds a static triangle mesh (vertices in the mesh frame, m) placed at `map_from_mesh`.
+    ///
+    /// Beams are cast with parry's f32 ray-triangle test, which is not watertight: a beam that
+    /// crosses an edge shared by two triangles to within f32 rounding can miss both and return
+    /// whatever lies behind.
     ///
     /// # Errors
     /// [`SimError::InvalidMesh`] for out-of-range indices, non-finite vertices or an empty mesh.
@@ -168,18 +217,15 @@ impl ParryCaster {
                 }
                 ObstacleShape::Cylinder { radius_m } => {
                     let center = Vector::new(c.x as f32, c.y as f32, c.z as f32);
-                    let (verts, tris) = Cylinder::new(0.5 * o.height_m as f32, radius_m as f32)
-                        .to_trimesh(CYLINDER_FACETS);
-                    let Ok(mesh) = TriMesh::new(verts, tris) else {
-                        continue;
-                    };
                     self.items.push(Item {
-                        shape: RayShape::Mesh(Box::new(mesh)),
-                        // parry's cylinder axis is y: tip it upright.
-                        pose: Pose::from_parts(
-                            center,
-                            Rot3::from_rotation_x(std::f32::consts::FRAC_PI_2),
-                        ),
+                        shape: RayShape::Drum(Drum {
+                            x: c.x,
+                            y: c.y,
+                            z_lo: -sensor.z,
+                            z_hi: o.height_m - sensor.z,
+                            radius: radius_m,
+                        }),
+                        pose: Pose::from_translation(center),
                         center,
                         radius: radius_m.hypot(0.5 * o.height_m) as f32,
                     });
@@ -235,12 +281,17 @@ impl LidarCaster for ParryCaster {
                     {
                         continue;
                     }
-                    let toi = match &it.shape {
-                        RayShape::Cuboid(c) => c.cast_ray(&it.pose, &ray, best, true),
-                        RayShape::Mesh(m) => m.cast_ray(&it.pose, &ray, best, true),
-                    };
-                    if let Some(toi) = toi {
-                        best = best.min(toi);
+                    match &it.shape {
+                        RayShape::Cuboid(c) => {
+                            if let Some(toi) = c.cast_ray(&it.pose, &ray, best, true) {
+                                best = best.min(toi);
+                            }
+                        }
+                        RayShape::Drum(drum) => {
+                            if let Some(toi) = drum.cast(&d) {
+                                best = best.min(toi as f32);
+                            }
+                        }
                     }
                 }
                 for (mi, pose) in self.meshes.iter().zip(&mesh_poses) {
@@ -254,5 +305,49 @@ impl LidarCaster for ParryCaster {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    /// A drum of radius 0.2 m centred 1 m ahead, from 0.2 m below to 0.5 m above the sensor.
+    fn drum() -> Drum {
+        Drum {
+            x: 1.0,
+            y: 0.0,
+            z_lo: -0.2,
+            z_hi: 0.5,
+            radius: 0.2,
+        }
+    }
+
+    #[test]
+    fn drum_side_top_inside_and_miss_are_exact() {
+        let d = drum();
+        // Straight ahead: the side at 1 - 0.2 = 0.8 m.
+        assert_relative_eq!(d.cast(&Vector3::x()).unwrap(), 0.8, epsilon = 1e-12);
+        // Descending at 45 deg onto the top 0.5 m below of a drum 0.5 m ahead: the side at
+        // 0.3 m is passed 0.3 m below the sensor, above the top, then the top at 0.5 sqrt(2) m.
+        let above = Drum {
+            x: 0.5,
+            z_lo: -1.2,
+            z_hi: -0.5,
+            ..d
+        };
+        let t = above
+            .cast(&Vector3::new(1.0, 0.0, -1.0).normalize())
+            .unwrap();
+        assert!((t - 0.5 * 2f64.sqrt()).abs() < 1e-12, "{t}");
+        // Sensor inside the solid drum.
+        let inside = Drum { x: 0.1, ..d };
+        assert_eq!(inside.cast(&Vector3::y()), Some(0.0));
+        // Passing beside it, and over it.
+        assert_eq!(d.cast(&Vector3::new(1.0, 0.3, 0.0).normalize()), None);
+        assert_eq!(d.cast(&Vector3::new(1.0, 0.0, 1.0).normalize()), None);
+        // Behind the sensor.
+        assert_eq!(d.cast(&-Vector3::x()), None);
     }
 }

@@ -195,6 +195,75 @@ fn parry_caster_sees_a_triangle_mesh() {
     );
 }
 
+/// Regression for the caster proptest case `(which, seed, yaw) = (2, 3667642966375302153,
+/// -0.48952444019398583)`: beam 5647 (channel 12, column 247 of 450) hits the side of oil drum 10
+/// of that S_m scene at 2.5934 m, where the parry caster's faceted drum mesh let it through a
+/// crack between two side triangles to the far side at 2.7170 m.
+#[test]
+fn fast_and_parry_casters_agree_within_1mm_on_beam_5647_through_a_drum_facet_edge() {
+    let scene = Scene::generate(&SceneConfig::mixed(), 3_667_642_966_375_302_153).unwrap();
+    let robot = RobotModel::burger().unwrap();
+    let pose = Pose2::new(scene.start.x_m, scene.start.y_m, -0.489_524_440_193_985_83);
+    let tf = pose.to_isometry3() * robot.lidar_mount;
+    let lidar = LidarConfig {
+        columns: 450,
+        ..Default::default()
+    };
+    // The inputs of the hand computation, as the scene generator produces them.
+    let o = &scene.obstacles[10];
+    assert_eq!(o.kind, ObstacleKind::OilDrum);
+    let ObstacleShape::Cylinder { radius_m } = o.shape else {
+        panic!("obstacle 10 is not a drum: {o:?}");
+    };
+    let (cx, cy, r, h) = (
+        1.658_497_137_666_113_7,
+        1.048_281_902_580_702_9,
+        0.179_135_282_022_628_18,
+        0.898_324_185_973_031_3,
+    );
+    assert_relative_eq!(o.pose.x_m, cx, epsilon = 1e-12);
+    assert_relative_eq!(o.pose.y_m, cy, epsilon = 1e-12);
+    assert_relative_eq!(radius_m, r, epsilon = 1e-12);
+    assert_relative_eq!(o.height_m, h, epsilon = 1e-12);
+    let (sx, sy, sz) = (-0.953_241_810_226_714_8, 1.340_046_599_453_638_4, 0.182);
+    let s = tf.translation.vector;
+    assert_relative_eq!(s.x, sx, epsilon = 1e-12);
+    assert_relative_eq!(s.y, sy, epsilon = 1e-12);
+    assert_relative_eq!(s.z, sz, epsilon = 1e-12);
+    // Beam: elevation -15 + 12 x 2 = 9 deg, azimuth -pi + 247.5 x 2 pi / 450 = 18 deg in the sensor
+    // frame, yaw added: map direction (cos 9 cos(18 deg + yaw), cos 9 sin(18 deg + yaw), sin 9).
+    let (k, j) = (12, 247);
+    assert_relative_eq!(lidar.elevation_rad(k), 9f64.to_radians(), epsilon = 1e-12);
+    assert_relative_eq!(lidar.azimuth_rad(j), 18f64.to_radians(), epsilon = 1e-12);
+    let (e, a) = (9f64.to_radians(), 18f64.to_radians() + pose.yaw_rad);
+    let d = Vector3::new(e.cos() * a.cos(), e.cos() * a.sin(), e.sin());
+    // Side of the infinite cylinder: |(s - c) + t d_xy|^2 = r^2, i.e.
+    // (dx^2 + dy^2) t^2 + 2 ((s - c) . d_xy) t + |s - c|^2 - r^2 = 0, nearer root.
+    let (ox, oy) = (sx - cx, sy - cy);
+    let qa = d.x * d.x + d.y * d.y;
+    let qb = ox * d.x + oy * d.y;
+    let qc = ox * ox + oy * oy - r * r;
+    let t_side = (-qb - (qb * qb - qa * qc).sqrt()) / qa;
+    let t_far = (-qb + (qb * qb - qa * qc).sqrt()) / qa;
+    // Hand-computed: entry 2.593363 m at height 0.5877 m (between floor and top 0.898 m, so the
+    // side is hit), exit 2.717191 m.
+    assert_relative_eq!(t_side, 2.593_362_673_6, epsilon = 1e-9);
+    assert_relative_eq!(t_far, 2.717_190_956_9, epsilon = 1e-9);
+    let z_hit = sz + t_side * d.z;
+    assert!((0.0..h).contains(&z_hit), "{z_hit}");
+    let expected = 2.593_362_673_6;
+    let mut scan = LidarScan::new(&lidar).unwrap();
+    FastCaster::new()
+        .cast(&scene.room, &scene.obstacles, &tf, &mut scan)
+        .unwrap();
+    assert_eq!(k * lidar.columns + j, 5647);
+    assert_relative_eq!(f64::from(scan.ranges_m()[5647]), expected, epsilon = 1e-5);
+    ParryCaster::new()
+        .cast(&scene.room, &scene.obstacles, &tf, &mut scan)
+        .unwrap();
+    assert_relative_eq!(f64::from(scan.ranges_m()[5647]), expected, epsilon = 1e-5);
+}
+
 /// Whether `p` (map) lies within `tol_m` of a silhouette edge of an obstacle (the top rim, or a
 /// vertical box corner, or a drum side the beam meets tangentially): there a beam's range jumps,
 /// and a sub-millimetre difference in where the two casters put the edge flips the hit.
@@ -236,7 +305,11 @@ fn scene_strategy() -> impl Strategy<Value = (usize, u64, f64)> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 24,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x6a5_0001),
+        ..ProptestConfig::default()
+    })]
 
     /// The exact fast caster and the general parry caster agree within 1 mm on random
     /// S_r / S_c / S_m scenes, with the robot at the scene's start.
