@@ -20,7 +20,11 @@ fn coordinate() -> impl Strategy<Value = f32> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 128,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x6a5_0003),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn range_image_is_finite_and_within_range(

@@ -133,6 +133,12 @@ fn negative_spread_is_a_typed_error() {
 }
 
 proptest! {
+    // Fixed seed: the same cases every run (default case count).
+    #![proptest_config(ProptestConfig {
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x6a5_0005),
+        ..ProptestConfig::default()
+    })]
+
     #[test]
     fn gaussian_is_positive_and_bounded(
         x in -50.0f64..50.0, y in -50.0f64..50.0, z in -5.0f64..5.0,

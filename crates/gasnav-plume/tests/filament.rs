@@ -101,7 +101,11 @@ fn zero_mean_wind_spreads_around_the_source() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(32))]
+    #![proptest_config(ProptestConfig {
+        cases: 32,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x6a5_0002),
+        ..ProptestConfig::default()
+    })]
     #[test]
     fn filament_concentration_is_non_negative(
         seed in 0u64..1000, x in -3.0f64..15.0, y in -6.0f64..6.0, z in -1.0f64..2.0,

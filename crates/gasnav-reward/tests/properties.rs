@@ -5,7 +5,11 @@ use nalgebra::{Isometry2, Point2, Vector2};
 use proptest::prelude::*;
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 256,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x6a5_0004),
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn terms_are_finite_and_bounded(

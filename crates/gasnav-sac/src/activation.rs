@@ -64,6 +64,12 @@ mod tests {
     use proptest::prelude::*;
 
     proptest! {
+        // Fixed seed: the same cases every run (default case count).
+        #![proptest_config(ProptestConfig {
+            rng_seed: proptest::test_runner::RngSeed::Fixed(0x6a5_0006),
+            ..ProptestConfig::default()
+        })]
+
         #[test]
         fn softmax_sums_to_one_and_logs_are_finite(z in proptest::collection::vec(-1.0e30f32..1.0e30, 1..8)) {
             let n = z.len();
