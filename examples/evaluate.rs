@@ -14,8 +14,8 @@ mod common;
 use anyhow::{Context, Result};
 use clap::Parser;
 use gasnav::task::{
-    Evaluation, EvaluationConfig, Metrics, PRESETS, Preset, TableMode, evaluate, table_ii,
-    table_iii, write_episodes_csv,
+    Evaluation, EvaluationConfig, GuidanceMode, Metrics, PRESETS, Preset, TableMode, evaluate,
+    table_ii, table_iii, write_episodes_csv,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -23,7 +23,8 @@ use std::path::PathBuf;
 #[derive(Parser, Debug)]
 #[command(about = "Evaluate methods on the paper's presets (Tables II/III)")]
 struct Args {
-    /// Comma-separated methods: tradition, greedy, random, sac.
+    /// Comma-separated methods: tradition, greedy, random, sac (the trained integrated policy),
+    /// raw (the trained Raw Data policy, evaluated with raw-concentration input).
     #[arg(long, default_value = "tradition,random")]
     methods: String,
     /// Comma-separated presets, or `all`.
@@ -50,6 +51,9 @@ struct Args {
     /// Checkpoint directory for `sac` (default: the shipped policy).
     #[arg(long)]
     checkpoint: Option<PathBuf>,
+    /// Checkpoint directory for `raw` (default: the shipped `policies/raw/`).
+    #[arg(long)]
+    raw_checkpoint: Option<PathBuf>,
     /// Run seeds one after another instead of in parallel.
     #[arg(long)]
     sequential: bool,
@@ -79,6 +83,10 @@ fn main() -> Result<()> {
         .map(|m| m.trim().to_owned())
         .collect();
     let checkpoint = args.checkpoint.clone().or_else(common::shipped_policy);
+    let raw_checkpoint = args
+        .raw_checkpoint
+        .clone()
+        .or_else(common::shipped_raw_policy);
     let run = EvaluationConfig {
         seeds: args.seeds,
         episodes_per_seed: args.episodes,
@@ -107,10 +115,19 @@ fn main() -> Result<()> {
         let mut row = Vec::new();
         for method in &methods {
             bar.set_message(format!("{} {method}", preset.name));
+            // The Raw Data policy reads raw concentrations instead of the guidance image K.
+            let (cell_config, cell_checkpoint) = if method == "raw" {
+                (
+                    config.clone().with_mode(GuidanceMode::RawData),
+                    raw_checkpoint.as_deref(),
+                )
+            } else {
+                (config.clone(), checkpoint.as_deref())
+            };
             let result = evaluate(
-                &config,
+                &cell_config,
                 || {
-                    common::make_policy(method, &config, checkpoint.as_deref()).map_err(|e| {
+                    common::make_policy(method, &cell_config, cell_checkpoint).map_err(|e| {
                         gasnav::task::TaskError::Policy {
                             policy: method.clone(),
                             reason: format!("{e:#}"),

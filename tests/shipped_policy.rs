@@ -64,7 +64,15 @@ fn shipped_task_config_matches_the_presets_frame_shape() {
     assert_eq!(actor.outputs(), 4);
     // A wrong architecture is a typed error naming the tensor, not a panic.
     let wrong = NetworkConfig::paper();
-    assert!(load_actor(policy_dir().join("actor.safetensors"), &wrong, shipped_spec, 4).is_err());
+    assert!(
+        load_actor(
+            policy_dir().join("actor.safetensors"),
+            &wrong,
+            shipped_spec,
+            4
+        )
+        .is_err()
+    );
 }
 
 #[test]

@@ -13,13 +13,21 @@ use gasnav::task::{
 use nalgebra::{Point2, Point3, Vector3};
 use std::path::{Path, PathBuf};
 
-/// Where a shipped trained policy lives (issue 9): `actor.safetensors` (a gasnav-sac actor
+/// Where the shipped trained policy lives (issue 9, `policies/default/`): `actor.safetensors` (a gasnav-sac actor
 /// checkpoint), `network.json` (its `NetworkConfig`) and optionally `task.toml` (the task it was
 /// trained on, for the image shape).
 pub(crate) fn shipped_policy_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("policies")
         .join("default")
+}
+
+/// Where the shipped Raw Data policy lives (`policies/raw/`; evaluated with raw concentrations).
+pub(crate) fn shipped_raw_policy() -> Option<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("policies")
+        .join("raw");
+    (dir.join("actor.safetensors").is_file() && dir.join("network.json").is_file()).then_some(dir)
 }
 
 /// A shipped policy, if one exists.
@@ -39,22 +47,23 @@ pub(crate) fn make_policy(
         "tradition" => Box::new(TraditionPolicy::new(config.vfh.clone())?),
         "greedy" => Box::new(GreedyPolicy::default()),
         "random" => Box::new(RandomPolicy::new()),
-        "sac" => {
-            let dir = checkpoint_dir.context("method `sac` needs a checkpoint directory")?;
+        "sac" | "raw" => {
+            let dir =
+                checkpoint_dir.context("methods `sac` and `raw` need a checkpoint directory")?;
             let network: NetworkConfig = serde_json::from_str(
                 &std::fs::read_to_string(dir.join("network.json"))
                     .with_context(|| format!("reading {}/network.json", dir.display()))?,
             )?;
             let spec = GasSearchEnv::new(config.clone())?.spec();
             Box::new(SacPolicy::load(
-                "sac",
+                method,
                 &dir.join("actor.safetensors"),
                 &network,
                 spec,
                 ActionSelection::Greedy,
             )?)
         }
-        other => bail!("unknown method `{other}` (tradition, greedy, random, sac)"),
+        other => bail!("unknown method `{other}` (tradition, greedy, random, sac, raw)"),
     })
 }
 
