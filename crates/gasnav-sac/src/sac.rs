@@ -463,25 +463,16 @@ impl SacAgent {
         join2(
             par,
             || {
-                actor.backward_unchecked(&sc.d_actor);
-                adam_step(
-                    &mut actor.params,
-                    cfg.lr_actor,
-                    &cfg.adam,
-                    step,
-                    cfg.max_grad_norm,
-                );
+                backward_and_step(actor, &sc.d_actor, cfg.lr_actor, &cfg, step);
             },
             || {
                 join2(
                     par,
                     || {
-                        q.backward_unchecked(&sc.d_q1);
-                        adam_step(&mut q.params, cfg.lr_q, &cfg.adam, step, cfg.max_grad_norm);
+                        backward_and_step(q, &sc.d_q1, cfg.lr_q, &cfg, step);
                     },
                     || {
-                        v.backward_unchecked(&sc.d_v);
-                        adam_step(&mut v.params, cfg.lr_v, &cfg.adam, step, cfg.max_grad_norm);
+                        backward_and_step(v, &sc.d_v, cfg.lr_v, &cfg, step);
                     },
                 );
             },
@@ -604,25 +595,16 @@ impl SacAgent {
         join2(
             par,
             || {
-                actor.backward_unchecked(&sc.d_actor);
-                adam_step(
-                    &mut actor.params,
-                    cfg.lr_actor,
-                    &cfg.adam,
-                    step,
-                    cfg.max_grad_norm,
-                );
+                backward_and_step(actor, &sc.d_actor, cfg.lr_actor, &cfg, step);
             },
             || {
                 join2(
                     par,
                     || {
-                        q1.backward_unchecked(&sc.d_q1);
-                        adam_step(&mut q1.params, cfg.lr_q, &cfg.adam, step, cfg.max_grad_norm);
+                        backward_and_step(q1, &sc.d_q1, cfg.lr_q, &cfg, step);
                     },
                     || {
-                        q2.backward_unchecked(&sc.d_q2);
-                        adam_step(&mut q2.params, cfg.lr_q, &cfg.adam, step, cfg.max_grad_norm);
+                        backward_and_step(q2, &sc.d_q2, cfg.lr_q, &cfg, step);
                     },
                 );
             },
@@ -651,4 +633,11 @@ impl SacAgent {
             mean_q: (mean_q / b as f64) as f32,
         })
     }
+}
+
+/// Backpropagates `d_out` through `net` and applies one Adam step at `lr`
+/// (the per-network half of every SAC update, both variants).
+fn backward_and_step(net: &mut Network, d_out: &[f32], lr: f32, cfg: &SacConfig, step: u64) {
+    net.backward_unchecked(d_out);
+    adam_step(&mut net.params, lr, &cfg.adam, step, cfg.max_grad_norm);
 }
