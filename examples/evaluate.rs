@@ -116,13 +116,17 @@ fn main() -> Result<()> {
         for method in &methods {
             bar.set_message(format!("{} {method}", preset.name));
             // The Raw Data policy reads raw concentrations instead of the guidance image K.
-            let (cell_config, cell_checkpoint) = if method == "raw" {
-                (
+            let (cell_config, cell_checkpoint) = match method.as_str() {
+                "raw" => (
                     config.clone().with_mode(GuidanceMode::RawData),
                     raw_checkpoint.as_deref(),
-                )
+                ),
+                _ => (config.clone(), checkpoint.as_deref()),
+            };
+            let cell_config = if matches!(method.as_str(), "sac" | "raw") {
+                common::with_policy_images(cell_config, cell_checkpoint)?
             } else {
-                (config.clone(), checkpoint.as_deref())
+                cell_config
             };
             let result = evaluate(
                 &cell_config,

@@ -85,13 +85,8 @@ fn main() -> Result<()> {
         },
         m => (m.to_owned(), args.checkpoint.clone()),
     };
-    if method == "sac"
-        && let Some(dir) = &checkpoint
-        && args.config.is_none()
-        && dir.join("task.toml").is_file()
-    {
-        // The policy's image shape must match the task it was trained on.
-        config.image = TaskConfig::from_toml_file(&dir.join("task.toml"))?.image;
+    if method == "sac" && args.config.is_none() {
+        config = common::with_policy_images(config, checkpoint.as_deref())?;
     }
     let mut policy = common::make_policy(&method, &config, checkpoint.as_deref())?;
     println!(

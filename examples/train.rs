@@ -65,6 +65,8 @@ enum NetworkPreset {
     Default,
     /// The paper's Table I network (LSTM 1024, heads 512-256).
     Paper,
+    /// gasnav-sac's lite preset (8/16/16 channels, LSTM 64, heads 128-64): ~3x cheaper updates.
+    Lite,
 }
 
 /// Everything a training run is made of; TOML-loadable, every field optional.
@@ -91,6 +93,9 @@ struct TrainConfig {
     lidar_columns: Option<usize>,
     /// Reward constants for every phase (`None` = the paper's, gasnav-reward's default).
     reward: Option<RewardConfig>,
+    /// Guidance image K's normalisation distance override, m (`None` = gasnav-encode's
+    /// default): K = min(d_r / this, 1).
+    guidance_normalisation_m: Option<f64>,
     /// Evaluate the greedy actor every this many training episodes (0 = never).
     eval_every_episodes: u64,
     /// Independent held-out seeds per periodic evaluation (count).
@@ -120,6 +125,7 @@ impl Default for TrainConfig {
             network: None,
             lidar_columns: None,
             reward: None,
+            guidance_normalisation_m: None,
             eval_every_episodes: 100,
             eval_seeds: 2,
             eval_episodes: 25,
@@ -210,6 +216,9 @@ struct Args {
     /// LiDAR azimuth columns.
     #[arg(long)]
     lidar_columns: Option<usize>,
+    /// Guidance image K's normalisation distance, m (K = min(d_r / this, 1)).
+    #[arg(long)]
+    guidance_normalisation_m: Option<f64>,
     /// Reward safe distance L_d, m of footprint clearance (paper 0.6 m, centre to centre).
     #[arg(long)]
     safe_distance_m: Option<f64>,
@@ -301,6 +310,9 @@ impl Args {
         if self.lidar_columns.is_some() {
             c.lidar_columns = self.lidar_columns;
         }
+        if self.guidance_normalisation_m.is_some() {
+            c.guidance_normalisation_m = self.guidance_normalisation_m;
+        }
         if self.safe_distance_m.is_some()
             || self.obstacle_gain.is_some()
             || self.guide_gain.is_some()
@@ -316,6 +328,7 @@ impl Args {
         match c.network {
             Some(NetworkPreset::Default) => c.trainer.sac.network = NetworkConfig::default(),
             Some(NetworkPreset::Paper) => c.trainer.sac.network = NetworkConfig::paper(),
+            Some(NetworkPreset::Lite) => c.trainer.sac.network = NetworkConfig::lite(),
             None => {}
         }
         c.trainer.validate()?;
@@ -345,6 +358,9 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
         }
         if let Some(r) = &c.reward {
             t.reward = r.clone();
+        }
+        if let Some(d) = c.guidance_normalisation_m {
+            t.image.guidance.normalisation_distance_m = d;
         }
         t
     };

@@ -36,6 +36,18 @@ pub(crate) fn shipped_policy() -> Option<PathBuf> {
     (dir.join("actor.safetensors").is_file() && dir.join("network.json").is_file()).then_some(dir)
 }
 
+/// `config` with the observation images (`[image]`) of the task the policy in `dir` was trained
+/// on, when `dir` has a `task.toml`: a policy must see the images it was trained to read (shape
+/// and normalisation), whatever the scene.
+pub(crate) fn with_policy_images(mut config: TaskConfig, dir: Option<&Path>) -> Result<TaskConfig> {
+    if let Some(dir) = dir
+        && dir.join("task.toml").is_file()
+    {
+        config.image = TaskConfig::from_toml_file(&dir.join("task.toml"))?.image;
+    }
+    Ok(config)
+}
+
 /// Builds the policy called `method` (`tradition`, `greedy`, `random`, or `sac`, which loads the
 /// actor from `checkpoint_dir`).
 pub(crate) fn make_policy(

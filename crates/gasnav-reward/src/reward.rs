@@ -65,7 +65,8 @@ pub struct RewardTerms {
     pub goal_distance_before_m: f64,
     /// Distance from the robot centre to the goal at t, metres.
     pub goal_distance_after_m: f64,
-    /// The goal is within L_g at t (the guide term is r_goal).
+    /// The robot arrived within L_g of the goal during the step (outside at t - 1, inside at
+    /// t; the guide term is r_goal).
     pub goal_reached: bool,
     /// The step ended in a collision (the obstacle term is r_collision).
     pub collision: bool,
@@ -181,7 +182,10 @@ impl Reward {
         let yaw_error_after = self.yaw_error_rad(&input.pose_after, &goal);
         let yaw = c.yaw_gain * (yaw_error_before.abs() - yaw_error_after.abs());
 
-        let goal_reached = distance_after < c.goal_tolerance_m;
+        // Reaching is arriving: a goal that was already within L_g before the step (e.g. one
+        // just proposed next to the robot) pays no r_goal, or standing still would farm it.
+        let goal_reached =
+            distance_after < c.goal_tolerance_m && distance_before >= c.goal_tolerance_m;
         let guide = if goal_reached {
             c.goal_reward
         } else {

@@ -172,6 +172,24 @@ fn reaching_the_goal_gives_r_goal() {
 }
 
 #[test]
+fn a_goal_already_within_l_g_pays_no_r_goal() {
+    // A goal proposed 0.1 m from the robot: staying put must not earn r_goal on every step.
+    let r = reward();
+    let mut input = base();
+    input.pose_before = pose(2.9, 0.0, 0.0);
+    input.pose_after = pose(2.9, 0.0, 0.0);
+    let t = r.evaluate(&input).unwrap();
+    assert!(!t.goal_reached);
+    assert_eq!(t.guide, 0.0);
+    assert_abs_diff_eq!(t.total, -0.01, epsilon = 1e-12);
+    // Moving away and back inside still pays only the dense term (-0.05 m of approach).
+    input.pose_after = pose(2.85, 0.0, 0.0);
+    let t = r.evaluate(&input).unwrap();
+    assert!(!t.goal_reached);
+    assert_abs_diff_eq!(t.guide, -0.07 * 0.05, epsilon = 1e-12);
+}
+
+#[test]
 fn a_moved_goal_measures_both_distances_to_the_new_goal() {
     let r = reward();
     let mut input = base();

@@ -21,7 +21,7 @@
 use crate::error::{Result, TaskError};
 use crate::vfh::VfhConfig;
 use gasnav_encode::{ConcentrationImageConfig, GuidanceConfig, RangeImageConfig};
-use gasnav_expert::ExpertConfig;
+use gasnav_expert::{ExpertConfig, GfoaConfig};
 use gasnav_plume::{
     FilamentConfig, GaussianSourceConfig, GridPlumeConfig, SensorRingConfig, WindPlumeConfig,
 };
@@ -64,11 +64,20 @@ pub struct TaskGuidanceConfig {
     pub wall_margin_m: f64,
 }
 
+/// Lower bound on GFOA's Eq. 1 step used by the task, m: above the goal tolerance L_g (0.2 m),
+/// so a proposed goal is never "reached" where it is proposed. With the paper's unbounded-below
+/// step (0.1 m ring x e^omega x |Cauchy|) about half the Eq. 1 goals fell within L_g of the
+/// robot (docs/decisions.md).
+pub const DEFAULT_GFOA_MIN_STEP_M: f64 = 0.3;
+
 impl Default for TaskGuidanceConfig {
     fn default() -> Self {
         Self {
             mode: GuidanceMode::Expert,
-            expert: ExpertConfig::default(),
+            expert: ExpertConfig::Gfoa(GfoaConfig {
+                min_step_m: DEFAULT_GFOA_MIN_STEP_M,
+                ..GfoaConfig::default()
+            }),
             max_steps_per_goal: None,
             goal_reached_m: 0.2,
             wall_margin_m: 0.15,

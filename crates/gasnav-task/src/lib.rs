@@ -17,6 +17,7 @@ mod vec_env;
 mod vfh;
 
 pub use config::{
+    DEFAULT_GFOA_MIN_STEP_M,
     EpisodeConfig, GridModelConfig, GuidanceMode, ImageConfig, PlumeModelConfig, TaskConfig,
     TaskGuidanceConfig,
 };
