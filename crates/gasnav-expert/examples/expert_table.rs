@@ -11,8 +11,7 @@
 mod common;
 
 use common::{
-    EpisodeOutcome, PointRobotConfig, gaussian_scenario, plume_scenario, run_episode,
-    two_gaussian_scenario,
+    EpisodeOutcome, PointRobotConfig, gaussian_scenario, plume_scenario, two_gaussian_scenario,
 };
 use gasnav_expert::{ExpertConfig, GfoaConfig};
 
@@ -106,45 +105,13 @@ fn main() -> anyhow::Result<()> {
         let mut plume = Vec::new();
         let mut mean_plume = Vec::new();
         for seed in 0..seeds {
-            let (mut f, start, heading, area) = gaussian_scenario(seed);
-            let source = f.source;
-            gauss.push(run_episode(
-                expert.as_mut(),
-                &mut f,
-                &cfg,
-                start,
-                heading,
-                source,
-                Some(area),
-                seed,
-                |_, _| {},
-            ));
-            let (mut f, start, heading, area) = plume_scenario(seed);
-            let source = f.source;
-            plume.push(run_episode(
-                expert.as_mut(),
-                &mut f.clone(),
-                &cfg,
-                start,
-                heading,
-                source,
-                Some(area),
-                seed,
-                |_, _| {},
-            ));
-            f.intermittency = 0.0;
-            f.noise_sigma = 0.0;
-            mean_plume.push(run_episode(
-                expert.as_mut(),
-                &mut f,
-                &cfg,
-                start,
-                heading,
-                source,
-                Some(area),
-                seed,
-                |_, _| {},
-            ));
+            let mut f = gaussian_scenario(seed);
+            gauss.push(f.run(expert.as_mut(), &cfg, seed, |_, _| {}));
+            let mut f = plume_scenario(seed);
+            plume.push(f.clone().run(expert.as_mut(), &cfg, seed, |_, _| {}));
+            f.field.intermittency = 0.0;
+            f.field.noise_sigma = 0.0;
+            mean_plume.push(f.run(expert.as_mut(), &cfg, seed, |_, _| {}));
         }
         let (gr, gs, _) = summarise(&gauss);
         let (mr, ms, _) = summarise(&mean_plume);
@@ -182,20 +149,8 @@ fn main() -> anyhow::Result<()> {
             .build(0)?;
             let mut outs = Vec::new();
             for seed in 0..seeds {
-                let (mut f, start, heading, area) =
-                    two_gaussian_scenario(seed, half_deg.to_radians());
-                let source = f.strong.source;
-                outs.push(run_episode(
-                    expert.as_mut(),
-                    &mut f,
-                    &ablation_cfg,
-                    start,
-                    heading,
-                    source,
-                    Some(area),
-                    seed,
-                    |_, _| {},
-                ));
+                let mut f = two_gaussian_scenario(seed, half_deg.to_radians());
+                outs.push(f.run(expert.as_mut(), &ablation_cfg, seed, |_, _| {}));
             }
             let (r, s, _) = summarise(&outs);
             row.push_str(&format!(" {:.1}% ({s:.0}) |", 100.0 * r));

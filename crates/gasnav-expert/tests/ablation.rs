@@ -11,7 +11,7 @@
 
 mod common;
 
-use common::{PointRobotConfig, run_episode, two_gaussian_scenario};
+use common::{PointRobotConfig, two_gaussian_scenario};
 use gasnav_expert::{Gfoa, GfoaConfig};
 
 fn escape_rate(reverse: bool, cauchy: bool) -> f64 {
@@ -28,22 +28,8 @@ fn escape_rate(reverse: bool, cauchy: bool) -> f64 {
     let seeds = 120;
     let mut escaped = 0;
     for seed in 0..seeds {
-        let (mut field, start, heading, area) =
-            two_gaussian_scenario(seed, std::f64::consts::FRAC_PI_2);
-        let source = field.strong.source;
-        if run_episode(
-            &mut gfoa,
-            &mut field,
-            &cfg,
-            start,
-            heading,
-            source,
-            Some(area),
-            seed,
-            |_, _| {},
-        )
-        .success
-        {
+        let mut scenario = two_gaussian_scenario(seed, std::f64::consts::FRAC_PI_2);
+        if scenario.run(&mut gfoa, &cfg, seed, |_, _| {}).success {
             escaped += 1;
         }
     }

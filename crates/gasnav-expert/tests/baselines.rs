@@ -10,7 +10,7 @@
 
 mod common;
 
-use common::{PointRobotConfig, gaussian_scenario, plume_scenario, run_episode};
+use common::{PointRobotConfig, gaussian_scenario, plume_scenario};
 use gasnav_expert::{
     BraitenbergConfig, ExpertConfig, GfoaConfig, GradientConfig, RunAndTumbleConfig,
     SurgeCastConfig,
@@ -36,21 +36,8 @@ fn each_expert_reaches_a_gaussian_source_for_most_seeds() {
         let seeds = 80;
         let mut ok = 0;
         for seed in 0..seeds {
-            let (mut field, start, heading, area) = gaussian_scenario(seed);
-            let source = field.source;
-            if run_episode(
-                expert.as_mut(),
-                &mut field,
-                &cfg,
-                start,
-                heading,
-                source,
-                Some(area),
-                seed,
-                |_, _| {},
-            )
-            .success
-            {
+            let mut scenario = gaussian_scenario(seed);
+            if scenario.run(expert.as_mut(), &cfg, seed, |_, _| {}).success {
                 ok += 1;
             }
         }
@@ -69,22 +56,11 @@ fn every_expert_is_bit_identical_under_the_same_seed() {
     for ec in all_experts() {
         let run = |seed: u64| {
             let mut expert = ec.build(99).unwrap();
-            let (mut field, start, heading, area) = plume_scenario(4);
-            let source = field.source;
+            let mut scenario = plume_scenario(4);
             let mut goals = Vec::new();
-            run_episode(
-                expert.as_mut(),
-                &mut field,
-                &cfg,
-                start,
-                heading,
-                source,
-                Some(area),
-                seed,
-                |_, g| {
-                    goals.push((g.x.to_bits(), g.y.to_bits()));
-                },
-            );
+            scenario.run(expert.as_mut(), &cfg, seed, |_, g| {
+                goals.push((g.x.to_bits(), g.y.to_bits()));
+            });
             goals
         };
         assert_eq!(run(1), run(1), "{ec:?}");

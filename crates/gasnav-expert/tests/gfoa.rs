@@ -8,7 +8,7 @@
 
 mod common;
 
-use common::{Gaussian, PointRobotConfig, gaussian_scenario, run_episode, sample_ring};
+use common::{Gaussian, PointRobotConfig, gaussian_scenario, sample_ring};
 use gasnav_expert::{CauchyStep, Expert, GasObservation, Gfoa, GfoaConfig, GfoaMove};
 use nalgebra::Point2;
 use rand::{Rng, SeedableRng};
@@ -28,8 +28,8 @@ fn gfoa_moves_toward_source_in_expectation() {
         let mut start_sum = 0.0;
         let mut end_sum = 0.0;
         for seed in 0..100 {
-            let (mut field, start, heading, area) = gaussian_scenario(seed);
-            let source = field.source;
+            let mut scenario = gaussian_scenario(seed);
+            let (start, source) = (scenario.start, scenario.source);
             let mut gfoa = Gfoa::new(config, seed).unwrap();
             let mut proposals = 0;
             let mut last = start;
@@ -38,22 +38,12 @@ fn gfoa_moves_toward_source_in_expectation() {
                 max_steps: 400,
                 ..cfg
             };
-            run_episode(
-                &mut gfoa,
-                &mut field,
-                &cfg,
-                start,
-                heading,
-                source,
-                Some(area),
-                seed,
-                |p, _| {
-                    proposals += 1;
-                    if proposals == 26 {
-                        last = p;
-                    }
-                },
-            );
+            scenario.run(&mut gfoa, &cfg, seed, |p, _| {
+                proposals += 1;
+                if proposals == 26 {
+                    last = p;
+                }
+            });
             assert!(proposals >= 26, "episode too short for K proposals");
             start_sum += (start - source).norm();
             end_sum += (last - source).norm();
@@ -156,23 +146,12 @@ fn direction_statistics_match_eq2() {
 #[test]
 fn same_seed_gives_bit_identical_goals() {
     let run = |seed: u64| {
-        let (mut field, start, heading, area) = gaussian_scenario(3);
-        let source = field.source;
+        let mut scenario = gaussian_scenario(3);
         let mut goals = Vec::new();
         let mut gfoa = Gfoa::new(GfoaConfig::default(), 0).unwrap();
-        run_episode(
-            &mut gfoa,
-            &mut field,
-            &PointRobotConfig::default(),
-            start,
-            heading,
-            source,
-            Some(area),
-            seed,
-            |_, g| {
-                goals.push((g.x.to_bits(), g.y.to_bits()));
-            },
-        );
+        scenario.run(&mut gfoa, &PointRobotConfig::default(), seed, |_, g| {
+            goals.push((g.x.to_bits(), g.y.to_bits()));
+        });
         goals
     };
     assert_eq!(run(5), run(5));

@@ -195,77 +195,83 @@ pub fn sample_ring(
     }
 }
 
-/// Runs one episode; `on_proposal` sees every (position, goal).
-#[allow(
-    clippy::too_many_arguments,
-    reason = "test fixture mirrors the episode set-up"
-)]
-pub fn run_episode(
-    expert: &mut dyn Expert,
-    field: &mut impl Field,
-    cfg: &PointRobotConfig,
-    start: Point2<f64>,
-    start_heading_rad: f64,
-    source: Point2<f64>,
-    area: Option<SearchArea>,
-    seed: u64,
-    mut on_proposal: impl FnMut(Point2<f64>, Point2<f64>),
-) -> EpisodeOutcome {
-    expert.reset(seed);
-    let mut p = start;
-    let mut heading = start_heading_rad;
-    let mut goal: Option<Point2<f64>> = None;
-    let mut steps_on_goal = 0;
-    let mut ring = Vec::with_capacity(cfg.ring_samples);
-    let mut proposals = 0;
-    let max_per_goal = expert.max_steps_per_goal().unwrap_or(u32::MAX);
-    for step in 0..cfg.max_steps {
-        if (p - source).norm() < cfg.success_radius_m {
-            return EpisodeOutcome {
-                success: true,
-                steps: step,
-                final_distance_m: (p - source).norm(),
-                proposals,
-            };
-        }
-        let need = match goal {
-            None => true,
-            Some(g) => (g - p).norm() < cfg.goal_tolerance_m || steps_on_goal >= max_per_goal,
-        };
-        if need {
-            sample_ring(field, p, cfg.ring_samples, cfg.ring_radius_m, &mut ring);
-            let c = field.sample(p);
-            let mut obs = GasObservation::new(p, heading, c, &ring).with_true_source(source);
-            obs.wind_mps = field.wind(p);
-            obs.search_area = area;
-            let g = expert.propose(&obs).expect("valid observation");
-            assert!(
-                g.x.is_finite() && g.y.is_finite(),
-                "{} proposed a non-finite goal",
-                expert.name()
-            );
-            on_proposal(p, g);
-            goal = Some(g);
-            steps_on_goal = 0;
-            proposals += 1;
-        }
-        if let Some(g) = goal {
-            let d = g - p;
-            let n = d.norm();
-            if n > 0.0 {
-                p += d * (cfg.step_m.min(n) / n);
-                heading = d.y.atan2(d.x);
+/// One episode's set-up: the field, where the robot starts and where the source is.
+#[derive(Debug, Clone)]
+pub struct Scenario<F> {
+    pub field: F,
+    pub start: Point2<f64>,
+    pub start_heading_rad: f64,
+    /// Success is reaching this point.
+    pub source: Point2<f64>,
+    pub area: Option<SearchArea>,
+}
+
+impl<F: Field> Scenario<F> {
+    /// Runs one episode of `expert` (reset with `seed`); `on_proposal` sees every (position, goal).
+    pub fn run(
+        &mut self,
+        expert: &mut dyn Expert,
+        cfg: &PointRobotConfig,
+        seed: u64,
+        mut on_proposal: impl FnMut(Point2<f64>, Point2<f64>),
+    ) -> EpisodeOutcome {
+        let (source, area, field) = (self.source, self.area, &mut self.field);
+        expert.reset(seed);
+        let mut p = self.start;
+        let mut heading = self.start_heading_rad;
+        let mut goal: Option<Point2<f64>> = None;
+        let mut steps_on_goal = 0;
+        let mut ring = Vec::with_capacity(cfg.ring_samples);
+        let mut proposals = 0;
+        let max_per_goal = expert.max_steps_per_goal().unwrap_or(u32::MAX);
+        for step in 0..cfg.max_steps {
+            if (p - source).norm() < cfg.success_radius_m {
+                return EpisodeOutcome {
+                    success: true,
+                    steps: step,
+                    final_distance_m: (p - source).norm(),
+                    proposals,
+                };
             }
+            let need = match goal {
+                None => true,
+                Some(g) => (g - p).norm() < cfg.goal_tolerance_m || steps_on_goal >= max_per_goal,
+            };
+            if need {
+                sample_ring(field, p, cfg.ring_samples, cfg.ring_radius_m, &mut ring);
+                let c = field.sample(p);
+                let mut obs = GasObservation::new(p, heading, c, &ring).with_true_source(source);
+                obs.wind_mps = field.wind(p);
+                obs.search_area = area;
+                let g = expert.propose(&obs).expect("valid observation");
+                assert!(
+                    g.x.is_finite() && g.y.is_finite(),
+                    "{} proposed a non-finite goal",
+                    expert.name()
+                );
+                on_proposal(p, g);
+                goal = Some(g);
+                steps_on_goal = 0;
+                proposals += 1;
+            }
+            if let Some(g) = goal {
+                let d = g - p;
+                let n = d.norm();
+                if n > 0.0 {
+                    p += d * (cfg.step_m.min(n) / n);
+                    heading = d.y.atan2(d.x);
+                }
+            }
+            steps_on_goal += 1;
+            field.advance(cfg.dt_s);
         }
-        steps_on_goal += 1;
-        field.advance(cfg.dt_s);
-    }
-    let success = (p - source).norm() < cfg.success_radius_m;
-    EpisodeOutcome {
-        success,
-        steps: cfg.max_steps,
-        final_distance_m: (p - source).norm(),
-        proposals,
+        let success = (p - source).norm() < cfg.success_radius_m;
+        EpisodeOutcome {
+            success,
+            steps: cfg.max_steps,
+            final_distance_m: (p - source).norm(),
+            proposals,
+        }
     }
 }
 
@@ -293,43 +299,47 @@ pub fn area_around(rng: &mut ChaCha8Rng, a: Point2<f64>, b: Point2<f64>) -> Sear
 }
 
 /// Gaussian-field scenario of seed `seed`: source in a 4 x 4 m room, start 1.5–3.5 m away.
-pub fn gaussian_scenario(seed: u64) -> (Gaussian, Point2<f64>, f64, SearchArea) {
+pub fn gaussian_scenario(seed: u64) -> Scenario<Gaussian> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x6a09_e667_f3bc_c908);
     let source = Point2::new(rng.random_range(-2.0..=2.0), rng.random_range(-2.0..=2.0));
     let start = start_around(&mut rng, source, 1.5, 3.5, 0.0, std::f64::consts::PI);
     let heading = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
     let area = area_around(&mut rng, start, source);
-    (
-        Gaussian {
+    Scenario {
+        field: Gaussian {
             source,
             amplitude: 1.0,
             sigma_m: 1.0,
         },
         start,
-        heading,
-        area,
-    )
+        start_heading_rad: heading,
+        source,
+        area: Some(area),
+    }
 }
 
 /// Plume scenario of seed `seed`: random wind direction, start 1.5–3.5 m downwind within
 /// +-40 deg of the plume axis.
-pub fn plume_scenario(seed: u64) -> (NoisyPlume, Point2<f64>, f64, SearchArea) {
+pub fn plume_scenario(seed: u64) -> Scenario<NoisyPlume> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0xbb67_ae85_84ca_a73b);
     let source = Point2::new(rng.random_range(-2.0..=2.0), rng.random_range(-2.0..=2.0));
     let wind = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
     let start = start_around(&mut rng, source, 1.5, 3.5, wind, 40f64.to_radians());
     let heading = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
     let area = area_around(&mut rng, start, source);
-    (NoisyPlume::new(source, wind, seed), start, heading, area)
+    Scenario {
+        field: NoisyPlume::new(source, wind, seed),
+        start,
+        start_heading_rad: heading,
+        source,
+        area: Some(area),
+    }
 }
 
 /// Two-Gaussian scenario of seed `seed`: start at the origin; the weak optimum 1.0 m away in a
 /// random direction; the strong source 3.0 m from the start, within +-`strong_half_angle_rad` of
 /// the weak one's bearing.
-pub fn two_gaussian_scenario(
-    seed: u64,
-    strong_half_angle_rad: f64,
-) -> (TwoGaussians, Point2<f64>, f64, SearchArea) {
+pub fn two_gaussian_scenario(seed: u64, strong_half_angle_rad: f64) -> Scenario<TwoGaussians> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x3c6e_f372_fe94_f82b);
     let start = Point2::origin();
     let phi = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
@@ -349,5 +359,11 @@ pub fn two_gaussian_scenario(
             sigma_m: 0.6,
         },
     };
-    (field, start, phi, area)
+    Scenario {
+        field,
+        start,
+        start_heading_rad: phi,
+        source: strong,
+        area: Some(area),
+    }
 }
