@@ -4,8 +4,10 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use gasnav_sim::{
     Action, FastCaster, LidarCaster, LidarConfig, LidarScan, ParryCaster, RobotModel, Scene,
-    SceneConfig, World, WorldConfig,
+    SceneConfig, World, WorldConfig, scan_with,
 };
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 
 fn scenes() -> Vec<(&'static str, Scene)> {
@@ -35,6 +37,20 @@ fn casters(c: &mut Criterion) {
             b.iter(|| {
                 fast.cast(&scene.room, &scene.obstacles, black_box(&tf), &mut scan)
                     .unwrap()
+            });
+        });
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        c.bench_function(&format!("fast_scan_and_points_16x1800/{name}"), |b| {
+            b.iter(|| {
+                scan_with(
+                    &mut fast,
+                    &scene.room,
+                    &scene.obstacles,
+                    black_box(&tf),
+                    &mut scan,
+                    &mut rng,
+                )
+                .unwrap()
             });
         });
         let mut parry = ParryCaster::new();
@@ -119,23 +135,56 @@ fn cpu_probe(_c: &mut Criterion) {
     for (name, scene) in scenes() {
         let tf = scene.start.to_isometry3() * robot.lidar_mount;
         let mut fast = FastCaster::new();
-        let Some(start) = cpu_seconds() else { return };
-        let mut calls = 0_u32;
-        let per_call = loop {
-            for _ in 0..100 {
-                fast.cast(&scene.room, &scene.obstacles, black_box(&tf), &mut scan)
-                    .unwrap();
-            }
-            calls += 100;
-            let spent = cpu_seconds().unwrap_or(f64::INFINITY) - start;
-            if spent >= 1.0 {
-                break spent / f64::from(calls);
-            }
-        };
+        let cast = cpu_per_call(|| {
+            fast.cast(&scene.room, &scene.obstacles, black_box(&tf), &mut scan)
+                .unwrap();
+        });
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        let with_points = cpu_per_call(|| {
+            scan_with(
+                &mut fast,
+                &scene.room,
+                &scene.obstacles,
+                black_box(&tf),
+                &mut scan,
+                &mut rng,
+            )
+            .unwrap();
+        });
+        if let (Some((c, cn)), Some((p, pn))) = (cast, with_points) {
+            eprintln!(
+                "cpu_probe fast_scan_16x1800/{name}: {:.1} µs CPU/scan ({cn} scans); with points {:.1} µs ({pn} scans)",
+                c * 1e6,
+                p * 1e6
+            );
+        }
+    }
+    let dyn_scene = Scene::generate(&SceneConfig::dynamic(), 1).unwrap();
+    let mut w = World::new(robot, dyn_scene.clone(), WorldConfig::default()).unwrap();
+    if let Some((s, n)) = cpu_per_call(|| {
+        w.set_pose(dyn_scene.start).unwrap();
+        black_box(w.step(black_box(Action::Stop)));
+    }) {
         eprintln!(
-            "cpu_probe fast_scan_16x1800/{name}: {:.1} µs CPU/scan ({calls} scans)",
-            per_call * 1e6
+            "cpu_probe world_step/dynamic_10: {:.1} µs CPU/step ({n} steps)",
+            s * 1e6
         );
+    }
+}
+
+/// CPU seconds per call of `f` and the number of calls, over at least one CPU second.
+fn cpu_per_call(mut f: impl FnMut()) -> Option<(f64, u32)> {
+    let start = cpu_seconds()?;
+    let mut calls = 0_u32;
+    loop {
+        for _ in 0..100 {
+            f();
+        }
+        calls += 100;
+        let spent = cpu_seconds()? - start;
+        if spent >= 1.0 {
+            return Some((spent / f64::from(calls), calls));
+        }
     }
 }
 

@@ -130,7 +130,10 @@ pub struct LidarScan {
     pub(crate) azimuth: Vec<(f64, f64)>,
     /// Range per beam, `[channel][column]` (m); NaN = no return.
     pub(crate) ranges_m: Vec<f32>,
+    /// One slot per beam; the first `points_len` hold the returned points.
     points: Vec<Point3<f32>>,
+    /// Number of returned points at the front of `points`.
+    points_len: usize,
 }
 
 impl LidarScan {
@@ -155,7 +158,8 @@ impl LidarScan {
             elevation,
             azimuth,
             ranges_m: vec![f32::NAN; n],
-            points: Vec::with_capacity(n),
+            points: vec![Point3::origin(); n],
+            points_len: 0,
         })
     }
 
@@ -168,7 +172,7 @@ impl LidarScan {
     /// Returned points in the `velodyne` frame (m), channel-major, NaN-free.
     #[must_use]
     pub fn points(&self) -> &[Point3<f32>] {
-        &self.points
+        self.points.get(..self.points_len).unwrap_or(&[])
     }
 
     /// Range per beam laid out `[channel][column]` (m); NaN where there was no return.
@@ -191,34 +195,60 @@ impl LidarScan {
 
     /// Applies range noise and the range limit, then rebuilds [`LidarScan::points`].
     /// Called by the world after a caster filled the exact ranges.
+    ///
+    /// Noise is drawn first, beam by beam in `[channel][column]` order (one draw per finite
+    /// range, as before the performance pass); then one branch-free pass writes every beam's
+    /// point into its own slot, and only a scan with dropped beams is compacted afterwards
+    /// (in a walled room every beam returns, so that pass is usually skipped).
     pub(crate) fn finish(&mut self, rng: &mut impl Rng) {
-        let noise = (self.config.range_noise_std_m > 0.0)
+        if let Some(noise) = (self.config.range_noise_std_m > 0.0)
             .then(|| Normal::new(0.0, self.config.range_noise_std_m))
-            .and_then(|n| n.ok());
+            .and_then(|n| n.ok())
+        {
+            for r in &mut self.ranges_m {
+                if r.is_finite() {
+                    *r = (*r + noise.sample(rng) as f32).max(0.0);
+                }
+            }
+        }
         let max = self.config.max_range_m as f32;
         let m = self.config.columns;
-        self.points.clear();
-        for (k, &(se, ce, _)) in self.elevation.iter().enumerate() {
-            for (j, &(sa, ca)) in self.azimuth.iter().enumerate() {
-                let idx = k * m + j;
-                let Some(r) = self.ranges_m.get_mut(idx) else {
-                    continue;
-                };
-                if let Some(n) = &noise
-                    && r.is_finite()
-                {
-                    *r = (*r + n.sample(rng) as f32).max(0.0);
-                }
-                if !(r.is_finite() && *r <= max) {
-                    *r = f32::NAN;
-                    continue;
-                }
+        let n = self.ranges_m.len();
+        if self.points.len() != n {
+            self.points.resize(n, Point3::origin());
+        }
+        let mut dropped = 0_usize;
+        for ((row, points), &(se, ce, _)) in self
+            .ranges_m
+            .chunks_exact_mut(m)
+            .zip(self.points.chunks_exact_mut(m))
+            .zip(&self.elevation)
+        {
+            for ((r, point), &(sa, ca)) in row.iter_mut().zip(points).zip(&self.azimuth) {
+                let keep = r.is_finite() && *r <= max;
+                *r = if keep { *r } else { f32::NAN };
                 let rr = f64::from(*r);
-                self.points.push(Point3::new(
+                *point = Point3::new(
                     (rr * ce * ca) as f32,
                     (rr * ce * sa) as f32,
                     (rr * se) as f32,
-                ));
+                );
+                dropped += usize::from(!keep);
+            }
+        }
+        self.points_len = n - dropped;
+        if dropped > 0 {
+            let mut kept = 0;
+            for beam in 0..n {
+                let returned = self.ranges_m.get(beam).is_some_and(|r| !r.is_nan());
+                if returned {
+                    if let Some(&p) = self.points.get(beam)
+                        && let Some(slot) = self.points.get_mut(kept)
+                    {
+                        *slot = p;
+                    }
+                    kept += 1;
+                }
             }
         }
     }
@@ -263,6 +293,93 @@ pub fn scan_with(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `finish` before its performance pass (one push per returned beam).
+    fn reference_finish(scan: &mut LidarScan, rng: &mut impl Rng) -> Vec<Point3<f32>> {
+        let noise = (scan.config.range_noise_std_m > 0.0)
+            .then(|| Normal::new(0.0, scan.config.range_noise_std_m).unwrap());
+        let max = scan.config.max_range_m as f32;
+        let m = scan.config.columns;
+        let mut points = Vec::new();
+        for (k, &(se, ce, _)) in scan.elevation.iter().enumerate() {
+            for (j, &(sa, ca)) in scan.azimuth.iter().enumerate() {
+                let r = &mut scan.ranges_m[k * m + j];
+                if let Some(n) = &noise
+                    && r.is_finite()
+                {
+                    *r = (*r + n.sample(rng) as f32).max(0.0);
+                }
+                if !(r.is_finite() && *r <= max) {
+                    *r = f32::NAN;
+                    continue;
+                }
+                let rr = f64::from(*r);
+                points.push(Point3::new(
+                    (rr * ce * ca) as f32,
+                    (rr * ce * sa) as f32,
+                    (rr * se) as f32,
+                ));
+            }
+        }
+        points
+    }
+
+    #[test]
+    fn finish_reproduces_the_reference_bit_for_bit() {
+        use rand::SeedableRng;
+        let bits = |p: &[Point3<f32>]| -> Vec<[u32; 3]> {
+            p.iter()
+                .map(|p| [p.x.to_bits(), p.y.to_bits(), p.z.to_bits()])
+                .collect()
+        };
+        let mut draw = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for (case, (columns, noise, max_range_m)) in [
+            (1800, 0.0, 100.0),
+            (1800, 0.03, 100.0),
+            (360, 0.0, 6.0),
+            (7, 0.05, 3.0),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let config = LidarConfig {
+                columns,
+                range_noise_std_m: noise,
+                max_range_m,
+                ..LidarConfig::default()
+            };
+            let mut a = LidarScan::new(&config).unwrap();
+            // Two scans into the same buffer: the second must not see the first's points.
+            for frame in 0..2 {
+                let ranges: Vec<f32> = (0..a.ranges_m.len())
+                    .map(|i| match (i + frame) % 17 {
+                        0 => f32::NAN,
+                        1 => f32::INFINITY,
+                        _ => draw.random_range(0.0..10.0),
+                    })
+                    .collect();
+                a.ranges_m.copy_from_slice(&ranges);
+                let mut b = a.clone();
+                let mut rng_a = rand_chacha::ChaCha8Rng::seed_from_u64(case as u64);
+                let mut rng_b = rng_a.clone();
+                a.finish(&mut rng_a);
+                let expected = reference_finish(&mut b, &mut rng_b);
+                assert_eq!(
+                    bits(a.points()),
+                    bits(&expected),
+                    "case {case} frame {frame}"
+                );
+                let range_bits = |s: &LidarScan| -> Vec<u32> {
+                    s.ranges_m.iter().map(|r| r.to_bits()).collect()
+                };
+                assert_eq!(range_bits(&a), range_bits(&b), "case {case} frame {frame}");
+            }
+            // Every beam returning: no compaction pass, all points kept.
+            a.ranges_m.fill(2.0);
+            a.finish(&mut rand_chacha::ChaCha8Rng::seed_from_u64(0));
+            assert_eq!(a.points().len(), a.ranges_m.len());
+        }
+    }
 
     #[test]
     fn default_is_vlp16() {
