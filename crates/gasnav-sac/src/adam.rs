@@ -45,23 +45,25 @@ impl AdamConfig {
 }
 
 /// One Adam step on every parameter (`step` is 1-based). If `max_grad_norm`
-/// is given, gradients are first scaled so their global L2 norm is at most it.
-/// Returns the gradient norm before clipping.
+/// is given, gradients are first scaled so their global L2 norm is at most it
+/// and the norm before clipping is returned (it is not computed otherwise).
 pub(crate) fn adam_step(
     params: &mut [Param],
     lr: f32,
     cfg: &AdamConfig,
     step: u64,
     max_grad_norm: Option<f32>,
-) -> f32 {
-    let norm = params
-        .iter()
-        .flat_map(|p| p.grad.iter())
-        .map(|g| f64::from(*g) * f64::from(*g))
-        .sum::<f64>()
-        .sqrt() as f32;
-    let scale = match max_grad_norm {
-        Some(m) if norm > m && norm > 0.0 => m / norm,
+) -> Option<f32> {
+    let norm = max_grad_norm.map(|_| {
+        params
+            .iter()
+            .flat_map(|p| p.grad.iter())
+            .map(|g| f64::from(*g) * f64::from(*g))
+            .sum::<f64>()
+            .sqrt() as f32
+    });
+    let scale = match (max_grad_norm, norm) {
+        (Some(m), Some(norm)) if norm > m && norm > 0.0 => m / norm,
         _ => 1.0,
     };
     let t = step.min(i32::MAX as u64) as i32;
@@ -144,7 +146,7 @@ mod tests {
         let mut p = vec![Param::uniform("w".into(), vec![2], 0.0, &mut rng)];
         p[0].grad = vec![3.0, 4.0];
         let n = adam_step(&mut p, 0.1, &AdamConfig::default(), 1, Some(1.0));
-        assert!((n - 5.0).abs() < 1e-6);
+        assert!((n.unwrap() - 5.0).abs() < 1e-6);
         assert!((p[0].adam_m[0] - 0.1 * 0.6).abs() < 1e-6);
     }
 }

@@ -6,7 +6,6 @@
 //! linear projection convolution of the input, the paper's Table I "Cov 2").
 //! The output is flattened in PyTorch's `[c, h, w]` order.
 
-use crate::activation::{relu_backward_inplace, relu_inplace};
 use crate::conv::{Conv2d, ConvSpec};
 use crate::error::{Result, SacError};
 use crate::param::Param;
@@ -146,8 +145,7 @@ impl Cnn {
             let input = if l == 0 { x } else { &prev[l - 1][..] };
             let layer = &mut self.convs[l];
             let out = &mut rest[0][..n * layer.out_len()];
-            layer.forward(params, input, n, out, threads);
-            relu_inplace(out);
+            layer.forward(params, input, n, out, true, threads);
         }
         let last = self.convs.len() - 1;
         self.out[..len].copy_from_slice(&self.acts[last][..len]);
@@ -157,15 +155,16 @@ impl Cnn {
             }
         }
         if let Some(sc) = self.shortcut.as_mut() {
-            sc.forward(params, x, n, &mut self.proj[..len], threads);
+            sc.forward(params, x, n, &mut self.proj[..len], false, threads);
             for (o, s) in self.out[..len].iter_mut().zip(&self.proj[..len]) {
                 *o += s;
             }
         }
     }
 
-    /// Backward from `d_out [n, out_len]`; overwrites the parameter gradients.
-    /// The input gradient is not needed (the encoder reads observations).
+    /// Backward from `d_out [n, out_len]` for the first `n` frames of the
+    /// latest forward; overwrites the parameter gradients. The input gradient
+    /// is not needed (the encoder reads observations).
     pub(crate) fn backward(
         &mut self,
         params: &mut [Param],
@@ -178,7 +177,7 @@ impl Cnn {
         }
         let len = n * self.out_len;
         if let Some(sc) = self.shortcut.as_mut() {
-            sc.backward(params, &d_out[..len], n, None, threads);
+            sc.backward(params, &d_out[..len], n, None, None, threads);
         }
         let last = self.convs.len() - 1;
         self.d_acts[last][..len].copy_from_slice(&d_out[..len]);
@@ -191,13 +190,14 @@ impl Cnn {
                     *d += g;
                 }
             }
-            relu_backward_inplace(&mut dz[..size], &self.acts[l][..size]);
             let dx = if l == 0 {
                 None
             } else {
                 Some(&mut lo[l - 1][..])
             };
-            self.convs[l].backward(params, &dz[..size], n, dx, threads);
+            // The ReLU mask is applied inside the layer's gather of `dz`.
+            let y = Some(&self.acts[l][..size]);
+            self.convs[l].backward(params, &dz[..size], n, y, dx, threads);
         }
     }
 }

@@ -3,12 +3,17 @@
 //! Input `x` `[n, c, h, w]`, weight `W` `[o, c, kh, kw]` (PyTorch
 //! `Conv2d.weight`, seen as `[o, K]` with `K = c*kh*kw`), bias `[o]`, output
 //! `y` `[n, o, ho, wo]` with `ho = (h + 2 ph - kh) / sh + 1` (likewise `wo`),
-//! zero padding. Forward: `cols [n*ho*wo, K]` holds one receptive field per
-//! row, `T = cols W^T` (`[n*ho*wo, o]`), `y[n, o, p] = T[n*P + p, o] + b[o]`.
-//! Backward: `dW = dT^T cols`, `db = sum dT`, `dcols = dT W`, `dx = col2im(dcols)`.
+//! zero padding. With `P = ho*wo` receptive fields per frame, `cols [K, n*P]`
+//! holds one receptive field per *column* (column `ni*P + p`), so im2col and
+//! col2im read and write whole output rows and the GEMM result
+//! `T = W cols` (`[o, n*P]`) maps to `y` by contiguous copies of `P` values:
+//! `y[ni, oi, :] = T[oi, ni*P..(ni+1)*P] + b[oi]` (ReLU fused when asked).
+//! Backward: `dT` gathered from `dy` the same way (ReLU mask fused),
+//! `dW = dT cols^T`, `db = row sums of dT`, `dcols = W^T dT`, `dx = col2im(dcols)`.
 
 use crate::gemm::{Op, gemm};
 use crate::param::Param;
+use crate::prof::span;
 use rand::Rng;
 
 /// Shape of one convolution: kernel, stride and zero padding per axis (rows, columns).
@@ -61,8 +66,12 @@ pub(crate) struct Conv2d {
     pub(crate) wo: usize,
     weight: usize,
     bias: usize,
+    /// `[K, fwd_n * P]` receptive fields of the latest forward.
     cols: Vec<f32>,
+    /// `[o, n * P]` GEMM output / output gradient.
     tmp: Vec<f32>,
+    /// Frames in the latest forward (the row length of `cols` is `fwd_n * P`).
+    fwd_n: usize,
 }
 
 impl Conv2d {
@@ -113,6 +122,7 @@ impl Conv2d {
             bias,
             cols: Vec::new(),
             tmp: Vec::new(),
+            fwd_n: 0,
         })
     }
 
@@ -134,67 +144,109 @@ impl Conv2d {
     }
 
     fn reserve(&mut self, n: usize) {
-        let rows = n * self.ho * self.wo;
-        if self.cols.len() < rows * self.k() {
-            self.cols.resize(rows * self.k(), 0.0);
+        let cols = n * self.ho * self.wo;
+        if self.cols.len() < cols * self.k() {
+            self.cols.resize(cols * self.k(), 0.0);
         }
-        if self.tmp.len() < rows * self.o {
-            self.tmp.resize(rows * self.o, 0.0);
+        if self.tmp.len() < cols * self.o {
+            self.tmp.resize(cols * self.o, 0.0);
         }
+    }
+
+    /// Output columns `[lo, hi)` whose input column `ox*sw + kj - pw` lies
+    /// inside the image (the others read zero padding).
+    fn valid_columns(&self, kj: usize) -> (usize, usize) {
+        let (sw, pw, w, wo) = (self.sw, self.pw, self.w, self.wo);
+        let lo = if kj >= pw { 0 } else { (pw - kj).div_ceil(sw) };
+        let hi = if w + pw > kj {
+            ((w + pw - kj - 1) / sw + 1).min(wo)
+        } else {
+            0
+        };
+        (lo.min(hi), hi)
+    }
+
+    /// Input row of output row `oy` at kernel row `ki`, if inside the image.
+    fn input_row(&self, oy: usize, ki: usize) -> Option<usize> {
+        (oy * self.sh + ki)
+            .checked_sub(self.ph)
+            .filter(|&iy| iy < self.h)
     }
 
     fn im2col(&mut self, x: &[f32], n: usize) {
-        let (k, p) = (self.k(), self.ho * self.wo);
-        let plane = self.h * self.w;
-        for ni in 0..n {
-            let xs = &x[ni * self.in_len()..(ni + 1) * self.in_len()];
-            for oy in 0..self.ho {
-                for ox in 0..self.wo {
-                    let row = ni * p + oy * self.wo + ox;
-                    let dst = &mut self.cols[row * k..(row + 1) * k];
-                    let mut idx = 0;
-                    for ci in 0..self.c {
-                        let xc = &xs[ci * plane..(ci + 1) * plane];
-                        for ki in 0..self.kh {
-                            let iy = (oy * self.sh + ki) as isize - self.ph as isize;
-                            let row_ok = iy >= 0 && (iy as usize) < self.h;
-                            for kj in 0..self.kw {
-                                let ix = (ox * self.sw + kj) as isize - self.pw as isize;
-                                dst[idx] = if row_ok && ix >= 0 && (ix as usize) < self.w {
-                                    xc[iy as usize * self.w + ix as usize]
+        let p = self.ho * self.wo;
+        let row_len = n * p;
+        let (plane, in_len, wo, sw) = (self.h * self.w, self.in_len(), self.wo, self.sw);
+        let mut cols = std::mem::take(&mut self.cols);
+        for ci in 0..self.c {
+            for ki in 0..self.kh {
+                for kj in 0..self.kw {
+                    let r = (ci * self.kh + ki) * self.kw + kj;
+                    let row = &mut cols[r * row_len..(r + 1) * row_len];
+                    let (lo, hi) = self.valid_columns(kj);
+                    for ni in 0..n {
+                        let xc = &x[ni * in_len + ci * plane..ni * in_len + (ci + 1) * plane];
+                        for oy in 0..self.ho {
+                            let dst = &mut row[ni * p + oy * wo..ni * p + (oy + 1) * wo];
+                            let Some(iy) = self.input_row(oy, ki) else {
+                                dst.fill(0.0);
+                                continue;
+                            };
+                            dst[..lo].fill(0.0);
+                            dst[hi..].fill(0.0);
+                            if lo < hi {
+                                // ix = ox*sw + kj - pw >= 0 for ox >= lo.
+                                let first = lo * sw + kj - self.pw;
+                                let src = &xc[iy * self.w + first..];
+                                if sw == 1 {
+                                    dst[lo..hi].copy_from_slice(&src[..hi - lo]);
                                 } else {
-                                    0.0
-                                };
-                                idx += 1;
-                            }
-                        }
-                    }
-                }
-            }
-        }
-    }
-
-    fn col2im(&self, dx: &mut [f32], n: usize) {
-        let (k, p) = (self.k(), self.ho * self.wo);
-        let plane = self.h * self.w;
-        dx[..n * self.in_len()].fill(0.0);
-        for ni in 0..n {
-            let xs = &mut dx[ni * self.in_len()..(ni + 1) * self.in_len()];
-            for oy in 0..self.ho {
-                for ox in 0..self.wo {
-                    let row = ni * p + oy * self.wo + ox;
-                    let src = &self.cols[row * k..(row + 1) * k];
-                    let mut idx = 0;
-                    for ci in 0..self.c {
-                        for ki in 0..self.kh {
-                            let iy = (oy * self.sh + ki) as isize - self.ph as isize;
-                            let row_ok = iy >= 0 && (iy as usize) < self.h;
-                            for kj in 0..self.kw {
-                                let ix = (ox * self.sw + kj) as isize - self.pw as isize;
-                                if row_ok && ix >= 0 && (ix as usize) < self.w {
-                                    xs[ci * plane + iy as usize * self.w + ix as usize] += src[idx];
+                                    for (d, s) in dst[lo..hi].iter_mut().zip(src.iter().step_by(sw))
+                                    {
+                                        *d = *s;
+                                    }
                                 }
-                                idx += 1;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        self.cols = cols;
+    }
+
+    /// `dx [n, c, h, w] = col2im(cols)` for the first `n` frames of `cols`
+    /// (whose rows are `row_len` long).
+    fn col2im(&self, dx: &mut [f32], n: usize, row_len: usize) {
+        let p = self.ho * self.wo;
+        let (plane, in_len, wo, sw) = (self.h * self.w, self.in_len(), self.wo, self.sw);
+        dx[..n * in_len].fill(0.0);
+        for ci in 0..self.c {
+            for ki in 0..self.kh {
+                for kj in 0..self.kw {
+                    let r = (ci * self.kh + ki) * self.kw + kj;
+                    let row = &self.cols[r * row_len..r * row_len + n * p];
+                    let (lo, hi) = self.valid_columns(kj);
+                    if lo >= hi {
+                        continue;
+                    }
+                    let first = lo * sw + kj - self.pw;
+                    for ni in 0..n {
+                        let xc = &mut dx[ni * in_len + ci * plane..ni * in_len + (ci + 1) * plane];
+                        for oy in 0..self.ho {
+                            let Some(iy) = self.input_row(oy, ki) else {
+                                continue;
+                            };
+                            let src = &row[ni * p + oy * wo + lo..ni * p + oy * wo + hi];
+                            let dst = &mut xc[iy * self.w + first..];
+                            if sw == 1 {
+                                for (d, s) in dst.iter_mut().zip(src) {
+                                    *d += s;
+                                }
+                            } else {
+                                for (d, s) in dst.iter_mut().step_by(sw).zip(src) {
+                                    *d += s;
+                                }
                             }
                         }
                     }
@@ -203,95 +255,127 @@ impl Conv2d {
         }
     }
 
-    /// `y [n, o, ho, wo]` from `x [n, c, h, w]`; keeps `cols` for backward.
+    /// `y [n, o, ho, wo]` from `x [n, c, h, w]`, ReLU applied when `relu`;
+    /// keeps `cols` for backward.
     pub(crate) fn forward(
         &mut self,
         params: &[Param],
         x: &[f32],
         n: usize,
         y: &mut [f32],
+        relu: bool,
         threads: usize,
     ) {
         self.reserve(n);
-        self.im2col(x, n);
+        span("conv im2col", || self.im2col(x, n));
+        self.fwd_n = n;
         let (k, p, o) = (self.k(), self.ho * self.wo, self.o);
-        let rows = n * p;
-        gemm(
-            &mut self.tmp[..rows * o],
-            0,
-            false,
-            Op::n(&self.cols[..rows * k]),
-            Op::t(&params[self.weight].value),
-            rows,
-            k,
-            o,
-            threads,
-        );
+        let np = n * p;
+        span("conv gemm fwd (W cols)", || {
+            gemm(
+                &mut self.tmp[..o * np],
+                0,
+                false,
+                Op::n(&params[self.weight].value),
+                Op::n(&self.cols[..k * np]),
+                o,
+                k,
+                np,
+                threads,
+            );
+        });
         let bias = &params[self.bias].value;
-        for ni in 0..n {
-            let ys = &mut y[ni * o * p..(ni + 1) * o * p];
-            let ts = &self.tmp[ni * p * o..(ni + 1) * p * o];
+        let tmp = &self.tmp;
+        span("conv bias+relu scatter", || {
             for (oi, &b) in bias.iter().enumerate() {
-                let yrow = &mut ys[oi * p..(oi + 1) * p];
-                for (pi, v) in yrow.iter_mut().enumerate() {
-                    *v = ts[pi * o + oi] + b;
+                let t_row = &tmp[oi * np..(oi + 1) * np];
+                for (ni, src) in t_row.chunks_exact(p).enumerate() {
+                    let dst = &mut y[(ni * o + oi) * p..(ni * o + oi + 1) * p];
+                    if relu {
+                        for (d, s) in dst.iter_mut().zip(src) {
+                            *d = (s + b).max(0.0);
+                        }
+                    } else {
+                        for (d, s) in dst.iter_mut().zip(src) {
+                            *d = s + b;
+                        }
+                    }
                 }
             }
-        }
+        });
     }
 
-    /// Overwrites the parameter gradients; writes `dx` when given. Must follow
-    /// the matching `forward` (uses and then overwrites its `cols`).
+    /// Backward of the first `n` frames of the latest forward (`n` at most the
+    /// forward's). `relu_out`: the forward's ReLU output `y` when the ReLU was
+    /// fused (masks `dy`). Overwrites the parameter gradients; writes `dx`
+    /// when given (then overwrites the forward's `cols`).
     pub(crate) fn backward(
         &mut self,
         params: &mut [Param],
         dy: &[f32],
         n: usize,
+        relu_out: Option<&[f32]>,
         dx: Option<&mut [f32]>,
         threads: usize,
     ) {
         let (k, p, o) = (self.k(), self.ho * self.wo, self.o);
-        let rows = n * p;
-        for ni in 0..n {
-            let ds = &dy[ni * o * p..(ni + 1) * o * p];
-            let ts = &mut self.tmp[ni * p * o..(ni + 1) * p * o];
+        let np = n * p;
+        let row_len = self.fwd_n * p;
+        let tmp = &mut self.tmp;
+        span("conv gather dy (+relu mask)", || {
             for oi in 0..o {
-                for pi in 0..p {
-                    ts[pi * o + oi] = ds[oi * p + pi];
+                let t_row = &mut tmp[oi * np..(oi + 1) * np];
+                for (ni, dst) in t_row.chunks_exact_mut(p).enumerate() {
+                    let at = (ni * o + oi) * p;
+                    let src = &dy[at..at + p];
+                    match relu_out {
+                        Some(y) => {
+                            for ((d, s), y) in dst.iter_mut().zip(src).zip(&y[at..at + p]) {
+                                *d = if *y > 0.0 { *s } else { 0.0 };
+                            }
+                        }
+                        None => dst.copy_from_slice(src),
+                    }
                 }
             }
-        }
-        gemm(
-            &mut params[self.weight].grad,
-            0,
-            false,
-            Op::t(&self.tmp[..rows * o]),
-            Op::n(&self.cols[..rows * k]),
-            o,
-            rows,
-            k,
-            threads,
-        );
-        let db = &mut params[self.bias].grad;
-        db.fill(0.0);
-        for row in self.tmp[..rows * o].chunks_exact(o) {
-            for (g, d) in db.iter_mut().zip(row) {
-                *g += d;
-            }
-        }
-        if let Some(dx) = dx {
+        });
+        let cols_t = Op {
+            data: &self.cols[..],
+            transposed: true,
+            stride: row_len,
+        };
+        span("conv gemm dW (dT cols^T)", || {
             gemm(
-                &mut self.cols[..rows * k],
+                &mut params[self.weight].grad,
                 0,
                 false,
-                Op::n(&self.tmp[..rows * o]),
-                Op::n(&params[self.weight].value),
-                rows,
+                Op::n(&self.tmp[..o * np]),
+                cols_t,
                 o,
+                np,
                 k,
                 threads,
             );
-            self.col2im(dx, n);
+        });
+        let db = &mut params[self.bias].grad;
+        for (g, row) in db.iter_mut().zip(self.tmp[..o * np].chunks_exact(np)) {
+            *g = row.iter().sum();
+        }
+        if let Some(dx) = dx {
+            span("conv gemm dcols (W^T dT)", || {
+                gemm(
+                    &mut self.cols[..],
+                    row_len,
+                    false,
+                    Op::t(&params[self.weight].value),
+                    Op::n(&self.tmp[..o * np]),
+                    k,
+                    o,
+                    np,
+                    threads,
+                );
+            });
+            span("conv col2im", || self.col2im(dx, n, row_len));
         }
     }
 }
@@ -310,15 +394,15 @@ mod tests {
         let x = random_vec(&mut rng, n * layer.in_len());
         let w_out = random_vec(&mut rng, n * layer.out_len());
         let mut y = vec![0.0; n * layer.out_len()];
-        layer.forward(&params, &x, n, &mut y, 1);
+        layer.forward(&params, &x, n, &mut y, false, 1);
         let mut dx = vec![0.0; x.len()];
-        layer.backward(&mut params, &w_out, n, Some(&mut dx), 1);
+        layer.backward(&mut params, &w_out, n, None, Some(&mut dx), 1);
         let proto = layer.clone();
         let out_len = layer.out_len();
         check_grads(&params, &x, &dx, &w_out, |p, x| {
             let mut l = proto.clone();
             let mut y = vec![0.0; n * out_len];
-            l.forward(p, x, n, &mut y, 1);
+            l.forward(p, x, n, &mut y, false, 1);
             y
         });
     }
@@ -365,7 +449,7 @@ mod tests {
         let mut layer = Conv2d::new(&mut params, "c", (c, h, w), &spec, &mut rng).unwrap();
         let x = random_vec(&mut rng, c * h * w);
         let mut y = vec![0.0; layer.out_len()];
-        layer.forward(&params, &x, 1, &mut y, 1);
+        layer.forward(&params, &x, 1, &mut y, false, 1);
         let (ho, wo) = spec.output_size(h, w).unwrap();
         assert_eq!((ho, wo), (5, 3));
         let wt = &params[0].value;

@@ -238,6 +238,10 @@ mod perf {
             (8640, 288, 32),
             (32, 8640, 288),
             (8640, 32, 288),
+            (32, 288, 8640),
+            (288, 32, 8640),
+            (16, 18, 34560),
+            (32, 144, 8640),
         ];
         for &(m, k, n) in &shapes {
             let a = vec![0.5f32; m * k];
@@ -248,7 +252,7 @@ mod perf {
                 ("nt", Op::n(&a), Op::t(&b)),
                 ("tn", Op::t(&a), Op::n(&b)),
             ] {
-                for threads in [1, 2] {
+                for threads in [1] {
                     let t0 = std::time::Instant::now();
                     let reps = 10;
                     for _ in 0..reps {

@@ -25,6 +25,7 @@ mod mlp;
 mod network;
 mod param;
 mod policy;
+mod prof;
 mod replay;
 mod sac;
 #[cfg(test)]

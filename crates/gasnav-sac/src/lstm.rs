@@ -11,6 +11,7 @@
 
 use crate::gemm::{Op, gemm};
 use crate::param::Param;
+use crate::prof::span;
 use rand::Rng;
 
 fn sigmoid(x: f32) -> f32 {
@@ -126,17 +127,19 @@ impl Lstm {
     ) {
         let g = 4 * self.hid;
         let out = &mut out[..rows * g];
-        gemm(
-            out,
-            0,
-            false,
-            Op::n(&x[..rows * self.inp]),
-            Op::t(&params[self.w_ih].value),
-            rows,
-            self.inp,
-            g,
-            threads,
-        );
+        span("lstm gemm proj (x W_ih^T)", || {
+            gemm(
+                out,
+                0,
+                false,
+                Op::n(&x[..rows * self.inp]),
+                Op::t(&params[self.w_ih].value),
+                rows,
+                self.inp,
+                g,
+                threads,
+            );
+        });
         let (bi, bh) = (&params[self.b_ih].value, &params[self.b_hh].value);
         for row in out.chunks_exact_mut(g) {
             for ((v, a), b) in row.iter_mut().zip(bi).zip(bh) {
@@ -159,7 +162,9 @@ impl Lstm {
         let mut xp = std::mem::take(&mut self.xp);
         self.project(params, x, batch * steps, &mut xp, threads);
         self.xp = xp;
-        self.recur(params, batch, steps, out, threads);
+        span("lstm recurrence fwd", || {
+            self.recur(params, batch, steps, out, threads);
+        });
     }
 
     /// Prepares the workspace for `batch x steps` so that the caller can fill
@@ -238,6 +243,14 @@ impl Lstm {
         dx: Option<&mut [f32]>,
         threads: usize,
     ) {
+        span("lstm recurrence bwd", || {
+            self.backward_recurrent(params, dh_last, threads);
+        });
+        self.backward_inputs(params, x, dx, threads);
+    }
+
+    /// The recurrent half of [`Lstm::backward`]: gate gradients and `dW_hh`.
+    fn backward_recurrent(&mut self, params: &mut [Param], dh_last: &[f32], threads: usize) {
         let (batch, steps) = (self.batch, self.steps);
         let (hd, g) = (self.hid, 4 * self.hid);
         let bh = batch * hd;
@@ -295,19 +308,32 @@ impl Lstm {
                 );
             }
         }
+    }
+
+    /// The input-side half of [`Lstm::backward`]: `dW_ih`, the biases and `dx`.
+    fn backward_inputs(
+        &mut self,
+        params: &mut [Param],
+        x: &[f32],
+        dx: Option<&mut [f32]>,
+        threads: usize,
+    ) {
+        let (batch, steps, g) = (self.batch, self.steps, 4 * self.hid);
         let rows = batch * steps;
         let dgates = &self.dgates[..rows * g];
-        gemm(
-            &mut params[self.w_ih].grad,
-            0,
-            false,
-            Op::t(dgates),
-            Op::n(&x[..rows * self.inp]),
-            g,
-            rows,
-            self.inp,
-            threads,
-        );
+        span("lstm gemm dW_ih (dgates^T x)", || {
+            gemm(
+                &mut params[self.w_ih].grad,
+                0,
+                false,
+                Op::t(dgates),
+                Op::n(&x[..rows * self.inp]),
+                g,
+                rows,
+                self.inp,
+                threads,
+            )
+        });
         let db = &mut params[self.b_ih].grad;
         db.fill(0.0);
         for row in dgates.chunks_exact(g) {
@@ -319,17 +345,19 @@ impl Lstm {
         let (lo, hi) = params.split_at_mut(self.b_hh);
         hi[0].grad.copy_from_slice(&lo[self.b_ih].grad);
         if let Some(dx) = dx {
-            gemm(
-                &mut dx[..rows * self.inp],
-                0,
-                false,
-                Op::n(dgates),
-                Op::n(&params[self.w_ih].value),
-                rows,
-                g,
-                self.inp,
-                threads,
-            );
+            span("lstm gemm dx (dgates W_ih)", || {
+                gemm(
+                    &mut dx[..rows * self.inp],
+                    0,
+                    false,
+                    Op::n(dgates),
+                    Op::n(&params[self.w_ih].value),
+                    rows,
+                    g,
+                    self.inp,
+                    threads,
+                );
+            });
         }
     }
 }

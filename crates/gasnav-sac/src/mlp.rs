@@ -3,6 +3,7 @@
 use crate::activation::{relu_backward_inplace, relu_inplace};
 use crate::linear::Linear;
 use crate::param::Param;
+use crate::prof::span;
 use rand::Rng;
 
 #[derive(Debug, Clone)]
@@ -64,7 +65,9 @@ impl Mlp {
             let (prev, rest) = self.acts.split_at_mut(l);
             let input = if l == 0 { x } else { &prev[l - 1][..] };
             let out = &mut rest[0][..batch * layer.out];
-            layer.forward(params, input, batch, out, threads);
+            span("head fwd", || {
+                layer.forward(params, input, batch, out, threads)
+            });
             if l < last {
                 relu_inplace(out);
             }
@@ -102,7 +105,9 @@ impl Mlp {
             } else {
                 &mut lo[l - 1][..]
             };
-            layer.backward(params, input, dy, batch, Some(dx), threads);
+            span("head bwd", || {
+                layer.backward(params, input, dy, batch, Some(dx), threads);
+            });
         }
     }
 }

@@ -27,6 +27,7 @@ use crate::environment::ObservationSpec;
 use crate::error::{Result, SacError, check_len, invalid};
 use crate::network::Network;
 use crate::policy::Policy;
+use crate::prof::span;
 use crate::replay::Batch;
 use rand::Rng;
 
@@ -477,7 +478,9 @@ impl SacAgent {
                 );
             },
         );
-        v_target.soft_update_from(v, cfg.tau)?;
+        span("polyak target update", || {
+            v_target.soft_update_from(v, cfg.tau)
+        })?;
         Ok(UpdateStats {
             actor_loss,
             q_loss,
@@ -609,8 +612,12 @@ impl SacAgent {
                 );
             },
         );
-        q1_target.soft_update_from(q1, cfg.tau)?;
-        q2_target.soft_update_from(q2, cfg.tau)?;
+        span("polyak target update", || {
+            q1_target.soft_update_from(q1, cfg.tau)
+        })?;
+        span("polyak target update", || {
+            q2_target.soft_update_from(q2, cfg.tau)
+        })?;
         let alpha_loss = if cfg.auto_alpha {
             self.alpha_adam.step(
                 &mut self.log_alpha,
@@ -639,5 +646,136 @@ impl SacAgent {
 /// (the per-network half of every SAC update, both variants).
 fn backward_and_step(net: &mut Network, d_out: &[f32], lr: f32, cfg: &SacConfig, step: u64) {
     net.backward_unchecked(d_out);
-    adam_step(&mut net.params, lr, &cfg.adam, step, cfg.max_grad_norm);
+    span("adam", || {
+        adam_step(&mut net.params, lr, &cfg.adam, step, cfg.max_grad_norm)
+    });
+}
+
+#[cfg(test)]
+mod perf {
+    use super::*;
+    use crate::network::NetworkConfig;
+    use crate::replay::ReplayBuffer;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    pub(crate) const SPEC: ObservationSpec = ObservationSpec {
+        channels: 2,
+        height: 16,
+        width: 180,
+        history: 3,
+    };
+
+    /// A batch of 32 from 4 random episodes of 50 steps (the benchmark's).
+    pub(crate) fn bench_batch(rng: &mut ChaCha8Rng) -> Batch {
+        let mut rb = ReplayBuffer::new(SPEC, 400).unwrap();
+        let frame = |rng: &mut ChaCha8Rng| -> Vec<f32> {
+            (0..SPEC.frame_len())
+                .map(|_| rng.random_range(0.0f32..1.0))
+                .collect()
+        };
+        for _ in 0..4 {
+            rb.start_episode(&frame(rng)).unwrap();
+            for t in 0..50 {
+                let a = rng.random_range(0..4);
+                rb.push(a, rng.random_range(-1.0..1.0), t == 49, false, &frame(rng))
+                    .unwrap();
+            }
+        }
+        let mut b = Batch::default();
+        rb.sample_into(32, rng, &mut b).unwrap();
+        b
+    }
+
+    /// Profiling driver: `GASNAV_SAC_PROBE=modern cargo test -p gasnav-sac --lib
+    /// perf::updates -- --ignored --nocapture` (run under `perf record`).
+    #[test]
+    #[ignore = "profiling driver, not a test"]
+    fn updates() {
+        let variant = match std::env::var("GASNAV_SAC_PROBE").as_deref() {
+            Ok("modern") => SacVariant::Modern,
+            _ => SacVariant::Paper,
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        let b = bench_batch(&mut rng);
+        let config = SacConfig {
+            variant,
+            network: NetworkConfig::default(),
+            ..SacConfig::default()
+        };
+        let mut agent = SacAgent::new(config, SPEC, 4, &mut rng).unwrap();
+        agent.update(&b).unwrap();
+        let t0 = std::time::Instant::now();
+        for _ in 0..20 {
+            agent.update(&b).unwrap();
+        }
+        eprintln!("{:.1} ms/update", t0.elapsed().as_secs_f64() * 50.0);
+    }
+
+    /// Per-stage breakdown of one update of the default preset (wall time,
+    /// the minimum per stage over 15 updates, so other processes' load
+    /// inflates it less): `cargo test -p gasnav-sac --lib perf::breakdown --
+    /// --ignored --nocapture`.
+    #[test]
+    #[ignore = "timing probe, not a test"]
+    fn breakdown() {
+        for variant in [SacVariant::Paper, SacVariant::Modern] {
+            let mut rng = ChaCha8Rng::seed_from_u64(0);
+            let b = bench_batch(&mut rng);
+            let mut rb = ReplayBuffer::new(SPEC, 400).unwrap();
+            let frame: Vec<f32> = (0..SPEC.frame_len()).map(|i| (i % 7) as f32).collect();
+            rb.start_episode(&frame).unwrap();
+            for t in 0..300 {
+                rb.push(t % 4, 0.0, false, false, &frame).unwrap();
+            }
+            let config = SacConfig {
+                variant,
+                network: NetworkConfig::default(),
+                ..SacConfig::default()
+            };
+            let mut agent = SacAgent::new(config, SPEC, 4, &mut rng).unwrap();
+            agent.update(&b).unwrap();
+            let mut best: Vec<(&'static str, f64)> = Vec::new();
+            let mut best_total = f64::INFINITY;
+            let mut sample = f64::INFINITY;
+            let mut scratch = Batch::default();
+            for _ in 0..15 {
+                let t0 = std::time::Instant::now();
+                rb.sample_into(32, &mut rng, &mut scratch).unwrap();
+                sample = sample.min(t0.elapsed().as_secs_f64());
+                crate::prof::record(true);
+                let t0 = std::time::Instant::now();
+                agent.update(&b).unwrap();
+                best_total = best_total.min(t0.elapsed().as_secs_f64());
+                for (k, v) in crate::prof::totals() {
+                    match best.iter_mut().find(|(l, _)| *l == k) {
+                        Some(e) => e.1 = e.1.min(v),
+                        None => best.push((k, v)),
+                    }
+                }
+                crate::prof::record(false);
+            }
+            let listed: f64 = best.iter().map(|(_, v)| v).sum();
+            eprintln!(
+                "== {variant:?}: update {:.1} ms (min of 15)",
+                best_total * 1e3
+            );
+            for (k, v) in &best {
+                eprintln!(
+                    "| {k} | {:.2} ms | {:.1} % |",
+                    v * 1e3,
+                    100.0 * v / best_total
+                );
+            }
+            eprintln!(
+                "| other (activations, losses, copies) | {:.2} ms | {:.1} % |",
+                (best_total - listed) * 1e3,
+                100.0 * (best_total - listed) / best_total
+            );
+            eprintln!(
+                "| replay sample_into(32) (outside update) | {:.2} ms | |",
+                sample * 1e3
+            );
+        }
+    }
 }
