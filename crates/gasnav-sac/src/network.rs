@@ -13,6 +13,7 @@ use crate::error::{Result, SacError, check_len, invalid};
 use crate::lstm::Lstm;
 use crate::mlp::Mlp;
 use crate::param::Param;
+use crate::prof::span;
 use rand::Rng;
 
 /// Architecture shared by the actor and the critics (their output sizes differ).
@@ -149,6 +150,12 @@ pub struct Network {
     /// `[batch, H]` LSTM output (after the optional ReLU).
     pub(crate) hidden: Vec<f32>,
     d_feat: Vec<f32>,
+    /// [`Network::forward_pair_unchecked`]: the distinct frames, `obs` first.
+    frames: Vec<f32>,
+    /// LSTM input projections of `frames`.
+    xp_all: Vec<f32>,
+    /// Row of `frames` for each frame of the next observations `[batch, T]`.
+    next_rows: Vec<usize>,
     batch: usize,
     threads: usize,
 }
@@ -213,6 +220,9 @@ impl Network {
             head,
             hidden: Vec::new(),
             d_feat: Vec::new(),
+            frames: Vec::new(),
+            xp_all: Vec::new(),
+            next_rows: Vec::new(),
             batch: 0,
             threads: 1,
         })
@@ -300,6 +310,80 @@ impl Network {
             &mut self.hidden,
             threads,
         );
+        self.finish_head(batch)
+    }
+
+    /// Forward on `obs` and on `next_obs` (both `[batch, T, c, h, w]`) with
+    /// the per-frame part (CNN and LSTM input projection) computed once per
+    /// distinct frame: where a next observation is its observation shifted by
+    /// one frame (`next[i][..T-1] == obs[i][1..]`, bit for bit, which the
+    /// replay buffer's windows always satisfy, first-frame padding included),
+    /// only its newest frame is encoded. Writes the next observations' outputs
+    /// into `out_next` and returns those of `obs`; the caches are those of
+    /// `obs`, so [`Network::backward_unchecked`] follows as after
+    /// `forward_unchecked(obs)`. Equal to the two separate forwards up to
+    /// GEMM summation order.
+    pub(crate) fn forward_pair_unchecked(
+        &mut self,
+        obs: &[f32],
+        next_obs: &[f32],
+        batch: usize,
+        out_next: &mut Vec<f32>,
+    ) -> &[f32] {
+        let t = self.spec.history;
+        let fl = self.spec.frame_len();
+        let olen = t * fl;
+        let threads = self.threads;
+        self.frames.clear();
+        self.frames.extend_from_slice(&obs[..batch * olen]);
+        self.next_rows.clear();
+        let mut rows = batch * t;
+        for i in 0..batch {
+            let (o, n) = (
+                &obs[i * olen..(i + 1) * olen],
+                &next_obs[i * olen..(i + 1) * olen],
+            );
+            let new_from = if n[..olen - fl] == o[fl..] {
+                self.next_rows.extend((1..t).map(|k| i * t + k));
+                t - 1
+            } else {
+                0
+            };
+            for k in new_from..t {
+                self.frames.extend_from_slice(&n[k * fl..(k + 1) * fl]);
+                self.next_rows.push(rows);
+                rows += 1;
+            }
+        }
+        self.batch = batch;
+        self.cnn.forward(&self.params, &self.frames, rows, threads);
+        let g = 4 * self.lstm.hid;
+        if self.xp_all.len() < rows * g {
+            self.xp_all.resize(rows * g, 0.0);
+        }
+        self.lstm
+            .project(&self.params, &self.cnn.out, rows, &mut self.xp_all, threads);
+        let hd = self.lstm.hid;
+        if self.hidden.len() < batch * hd {
+            self.hidden.resize(batch * hd, 0.0);
+        }
+        // Next observations first: the caches left behind must be those of `obs`.
+        self.lstm.prepare(batch, t);
+        for (dst, &r) in self.lstm.xp.chunks_exact_mut(g).zip(&self.next_rows) {
+            dst.copy_from_slice(&self.xp_all[r * g..(r + 1) * g]);
+        }
+        span("lstm recurrence fwd", || {
+            self.lstm
+                .recur(&self.params, batch, t, &mut self.hidden, threads);
+        });
+        let y = self.finish_head(batch);
+        out_next.clear();
+        out_next.extend_from_slice(y);
+        self.lstm.xp[..batch * t * g].copy_from_slice(&self.xp_all[..batch * t * g]);
+        span("lstm recurrence fwd", || {
+            self.lstm
+                .recur(&self.params, batch, t, &mut self.hidden, threads);
+        });
         self.finish_head(batch)
     }
 
@@ -408,5 +492,122 @@ impl Network {
             a.value.copy_from_slice(&b.value);
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::replay::{Batch, ReplayBuffer};
+    use crate::testutil::random_vec;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    fn spec(history: usize) -> ObservationSpec {
+        ObservationSpec {
+            channels: 2,
+            height: 8,
+            width: 18,
+            history,
+        }
+    }
+
+    fn small() -> NetworkConfig {
+        let conv = |o, s: [usize; 2], p: [usize; 2]| ConvSpec {
+            out_channels: o,
+            kernel: [3, 3],
+            stride: s,
+            padding: p,
+        };
+        NetworkConfig {
+            convs: vec![conv(4, [2, 3], [1, 0]), conv(6, [1, 1], [1, 1])],
+            residual: Residual::None,
+            lstm_hidden: 8,
+            lstm_output_relu: true,
+            head_hidden: vec![12],
+        }
+    }
+
+    /// A batch from a replay buffer with short episodes, so that windows
+    /// padded with the first frame and episode ends are sampled.
+    fn replay_batch(s: ObservationSpec, rng: &mut ChaCha8Rng, size: usize) -> Batch {
+        let mut rb = ReplayBuffer::new(s, 60).unwrap();
+        for _ in 0..12 {
+            rb.start_episode(&random_vec(rng, s.frame_len())).unwrap();
+            for t in 0..3 {
+                rb.push(0, 0.0, t == 2, false, &random_vec(rng, s.frame_len()))
+                    .unwrap();
+            }
+        }
+        let mut b = Batch::default();
+        rb.sample_into(size, rng, &mut b).unwrap();
+        b
+    }
+
+    fn close(a: &[f32], b: &[f32], what: &str) {
+        assert_eq!(a.len(), b.len(), "{what}");
+        for (i, (x, y)) in a.iter().zip(b).enumerate() {
+            assert!(
+                (x - y).abs() <= 1e-5 + 1e-4 * y.abs(),
+                "{what}[{i}]: {x} vs {y}"
+            );
+        }
+    }
+
+    /// The frame-sharing pair forward equals two separate forwards, and the
+    /// backward after it equals the backward after `forward(obs)`.
+    fn check_pair(s: ObservationSpec, batch: &Batch, seed: u64) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let n = batch.len();
+        let mut net = Network::new(&small(), s, 3, "n", &mut rng).unwrap();
+        let mut reference = net.clone();
+        let d_out = random_vec(&mut rng, n * 3);
+        let mut next = Vec::new();
+        let y = net
+            .forward_pair_unchecked(&batch.obs, &batch.next_obs, n, &mut next)
+            .to_vec();
+        net.backward_unchecked(&d_out);
+        let want_next = reference.forward_unchecked(&batch.next_obs, n).to_vec();
+        let want = reference.forward_unchecked(&batch.obs, n).to_vec();
+        reference.backward_unchecked(&d_out);
+        close(&next, &want_next, "next outputs");
+        close(&y, &want, "outputs");
+        for (p, q) in net.params().iter().zip(reference.params()) {
+            close(p.grad(), q.grad(), p.name());
+        }
+    }
+
+    #[test]
+    fn pair_forward_shares_replay_frames_and_matches_separate_forwards() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let s = spec(3);
+        let b = replay_batch(s, &mut rng, 24);
+        // The buffer's windows always share: every sample encodes one new frame.
+        let mut net = Network::new(&small(), s, 3, "n", &mut rng).unwrap();
+        let mut next = Vec::new();
+        net.forward_pair_unchecked(&b.obs, &b.next_obs, b.len(), &mut next);
+        assert_eq!(net.next_rows.len(), 3 * b.len());
+        assert_eq!(net.frames.len(), 4 * b.len() * s.frame_len());
+        check_pair(s, &b, 1);
+    }
+
+    #[test]
+    fn pair_forward_encodes_unrelated_next_observations_whole() {
+        let mut rng = ChaCha8Rng::seed_from_u64(4);
+        let s = spec(3);
+        let mut b = replay_batch(s, &mut rng, 6);
+        // Sample 2's next observation is unrelated to its observation.
+        let olen = s.observation_len();
+        let other = random_vec(&mut rng, olen);
+        b.next_obs[2 * olen..3 * olen].copy_from_slice(&other);
+        let mut net = Network::new(&small(), s, 3, "n", &mut rng).unwrap();
+        let mut next = Vec::new();
+        net.forward_pair_unchecked(&b.obs, &b.next_obs, b.len(), &mut next);
+        assert_eq!(net.frames.len(), (4 * 6 + 2) * s.frame_len());
+        check_pair(s, &b, 2);
+        // History 1: nothing is shared.
+        let s1 = spec(1);
+        let b1 = replay_batch(s1, &mut rng, 5);
+        check_pair(s1, &b1, 5);
     }
 }

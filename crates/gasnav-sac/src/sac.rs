@@ -520,8 +520,9 @@ impl SacAgent {
             join2(
                 par,
                 || {
-                    run(actor, next, b, logits_next);
-                    run(actor, obs, b, logits);
+                    let y = actor.forward_pair_unchecked(obs, next, b, logits_next);
+                    logits.clear();
+                    logits.extend_from_slice(y);
                     run(q1_target, next, b, q1_next);
                 },
                 || {
