@@ -52,6 +52,16 @@ pub struct SacConfig {
     pub adam: AdamConfig,
     /// Clip each network's global gradient L2 norm to this (none in the paper).
     pub max_grad_norm: Option<f32>,
+    /// One encoder (CNN + LSTM) for every network instead of one each (not in
+    /// the paper; default off). The encoder lives in the first critic (`q` /
+    /// `q1`) and is trained by the sum of the critic losses at `lr_q`; the
+    /// other critic's and the actor's heads read its features, the actor's
+    /// *detached* (its gradient does not reach the encoder); the target
+    /// critics share one target encoder, Polyak-averaged with them. After
+    /// every update the encoder's values are copied into the actor and the
+    /// other critic, so each saved network (and [`SacAgent::policy`](crate::SacAgent::policy))
+    /// is a complete network. Checkpoint format unchanged.
+    pub shared_encoder: bool,
     /// Worker threads for an update: 1 = everything on the caller's thread;
     /// more run the networks of an update concurrently. Results are
     /// bit-identical for any value (each network is computed sequentially).
@@ -75,6 +85,7 @@ impl Default for SacConfig {
             batch_size: 32,
             adam: AdamConfig::default(),
             max_grad_norm: None,
+            shared_encoder: false,
             threads: 1,
         }
     }

@@ -147,6 +147,8 @@ pub struct Network {
     pub(crate) lstm: Lstm,
     lstm_relu: bool,
     pub(crate) head: Mlp,
+    /// Index of the head's first tensor in `params` (encoder tensors come before).
+    head_start: usize,
     /// `[batch, H]` LSTM output (after the optional ReLU).
     pub(crate) hidden: Vec<f32>,
     d_feat: Vec<f32>,
@@ -156,6 +158,8 @@ pub struct Network {
     xp_all: Vec<f32>,
     /// Row of `frames` for each frame of the next observations `[batch, T]`.
     next_rows: Vec<usize>,
+    /// Features of the next observations in [`Network::forward_pair_unchecked`].
+    hidden_next: Vec<f32>,
     batch: usize,
     threads: usize,
 }
@@ -202,6 +206,7 @@ impl Network {
             config.lstm_hidden,
             rng,
         );
+        let head_start = params.len();
         let head = Mlp::new(
             &mut params,
             &p,
@@ -218,11 +223,13 @@ impl Network {
             lstm,
             lstm_relu: config.lstm_output_relu,
             head,
+            head_start,
             hidden: Vec::new(),
             d_feat: Vec::new(),
             frames: Vec::new(),
             xp_all: Vec::new(),
             next_rows: Vec::new(),
+            hidden_next: Vec::new(),
             batch: 0,
             threads: 1,
         })
@@ -330,6 +337,30 @@ impl Network {
         batch: usize,
         out_next: &mut Vec<f32>,
     ) -> &[f32] {
+        let mut hidden_next = std::mem::take(&mut self.hidden_next);
+        self.encode_pair_unchecked(obs, next_obs, batch, &mut hidden_next);
+        // Next observations' head first: the head caches left must be those of `obs`.
+        let y = self.head_forward(&hidden_next, batch);
+        out_next.clear();
+        out_next.extend_from_slice(y);
+        self.hidden_next = hidden_next;
+        let hd = self.lstm.hid;
+        let threads = self.threads;
+        self.head
+            .forward(&self.params, &self.hidden[..batch * hd], batch, threads)
+    }
+
+    /// The encoder half of [`Network::forward_pair_unchecked`]: leaves the
+    /// features of `obs` in `self.hidden` (with the encoder caches of `obs`)
+    /// and writes those of `next_obs` into `hidden_next` (`[batch, H]` each,
+    /// after the optional ReLU).
+    pub(crate) fn encode_pair_unchecked(
+        &mut self,
+        obs: &[f32],
+        next_obs: &[f32],
+        batch: usize,
+        hidden_next: &mut Vec<f32>,
+    ) {
         let t = self.spec.history;
         let fl = self.spec.frame_len();
         let olen = t * fl;
@@ -372,19 +403,86 @@ impl Network {
         for (dst, &r) in self.lstm.xp.chunks_exact_mut(g).zip(&self.next_rows) {
             dst.copy_from_slice(&self.xp_all[r * g..(r + 1) * g]);
         }
+        hidden_next.clear();
+        hidden_next.resize(batch * hd, 0.0);
         span("lstm recurrence fwd", || {
             self.lstm
-                .recur(&self.params, batch, t, &mut self.hidden, threads);
+                .recur(&self.params, batch, t, hidden_next, threads);
         });
-        let y = self.finish_head(batch);
-        out_next.clear();
-        out_next.extend_from_slice(y);
+        if self.lstm_relu {
+            relu_inplace(hidden_next);
+        }
         self.lstm.xp[..batch * t * g].copy_from_slice(&self.xp_all[..batch * t * g]);
         span("lstm recurrence fwd", || {
             self.lstm
                 .recur(&self.params, batch, t, &mut self.hidden, threads);
         });
-        self.finish_head(batch)
+        if self.lstm_relu {
+            relu_inplace(&mut self.hidden[..batch * hd]);
+        }
+    }
+
+    /// Encoder only: CNN and LSTM on `obs`, features (after the optional ReLU)
+    /// into `self.hidden[..batch * H]`, which it returns; caches for
+    /// [`Network::encoder_backward`].
+    pub(crate) fn encode_unchecked(&mut self, obs: &[f32], batch: usize) -> &[f32] {
+        let t = self.spec.history;
+        let threads = self.threads;
+        self.batch = batch;
+        self.cnn.forward(&self.params, obs, batch * t, threads);
+        let hd = self.lstm.hid;
+        if self.hidden.len() < batch * hd {
+            self.hidden.resize(batch * hd, 0.0);
+        }
+        self.lstm.forward(
+            &self.params,
+            &self.cnn.out,
+            batch,
+            t,
+            &mut self.hidden,
+            threads,
+        );
+        if self.lstm_relu {
+            relu_inplace(&mut self.hidden[..batch * hd]);
+        }
+        &self.hidden[..batch * hd]
+    }
+
+    /// Head only, on external features `hidden [batch, H]`; caches for
+    /// [`Network::head_backward`] (which must get the same `hidden`).
+    pub(crate) fn head_forward(&mut self, hidden: &[f32], batch: usize) -> &[f32] {
+        let hd = self.lstm.hid;
+        self.head
+            .forward(&self.params, &hidden[..batch * hd], batch, self.threads)
+    }
+
+    /// Backward of the latest [`Network::head_forward`] on `hidden`: writes the
+    /// head's gradients and returns `dL/d hidden` (`[batch, H]`).
+    pub(crate) fn head_backward(&mut self, hidden: &[f32], d_out: &[f32], batch: usize) -> &[f32] {
+        let hd = self.lstm.hid;
+        self.head.backward(
+            &mut self.params,
+            &hidden[..batch * hd],
+            d_out,
+            batch,
+            self.threads,
+        );
+        &self.head.d_input[..batch * hd]
+    }
+
+    /// Index of the head's first tensor in [`Network::params`]; the encoder's
+    /// (CNN and LSTM) tensors are the ones before it.
+    pub(crate) fn head_start(&self) -> usize {
+        self.head_start
+    }
+
+    /// Copies the encoder (CNN and LSTM) tensor values from `other`, which
+    /// must have the same architecture (checked by the caller at construction).
+    pub(crate) fn copy_encoder_from(&mut self, other: &Network) {
+        let n = self.head_start.min(other.head_start);
+        for (a, b) in self.params[..n].iter_mut().zip(&other.params[..n]) {
+            a.value.copy_from_slice(&b.value);
+        }
     }
 
     /// Applies the optional ReLU to `self.hidden` and runs the head.
@@ -416,9 +514,8 @@ impl Network {
     }
 
     pub(crate) fn backward_unchecked(&mut self, d_out: &[f32]) {
-        let (batch, t, threads) = (self.batch, self.spec.history, self.threads);
+        let (batch, threads) = (self.batch, self.threads);
         let hd = self.lstm.hid;
-        let need_dx = !self.cnn_is_identity();
         self.head.backward(
             &mut self.params,
             &self.hidden[..batch * hd],
@@ -426,7 +523,19 @@ impl Network {
             batch,
             threads,
         );
-        let dh = &mut self.head.d_input[..batch * hd];
+        let mut dh = std::mem::take(&mut self.head.d_input);
+        self.encoder_backward(&mut dh[..batch * hd]);
+        self.head.d_input = dh;
+    }
+
+    /// Backward of the encoder's latest forward (`encode*` or `forward*`)
+    /// from `d_hidden = dL/d features` (`[batch, H]`, used as scratch):
+    /// overwrites the encoder's gradients, leaves the head's alone.
+    pub(crate) fn encoder_backward(&mut self, d_hidden: &mut [f32]) {
+        let (batch, t, threads) = (self.batch, self.spec.history, self.threads);
+        let hd = self.lstm.hid;
+        let need_dx = !self.cnn_is_identity();
+        let dh = &mut d_hidden[..batch * hd];
         if self.lstm_relu {
             relu_backward_inplace(dh, &self.hidden[..batch * hd]);
         }

@@ -121,6 +121,12 @@ struct Scratch {
     d_q1: Vec<f32>,
     d_q2: Vec<f32>,
     d_v: Vec<f32>,
+    /// Shared encoder: online features of `s`, of `s'`, target features of `s'`.
+    feat: Vec<f32>,
+    feat_next: Vec<f32>,
+    feat_target: Vec<f32>,
+    /// Shared encoder: `dL/d features` summed over the critic heads.
+    d_feat: Vec<f32>,
 }
 
 fn run(net: &mut Network, obs: &[f32], batch: usize, out: &mut Vec<f32>) {
@@ -200,6 +206,29 @@ impl SacAgent {
                 }
             }
         };
+        let mut actor = actor;
+        let mut critics = critics;
+        if config.shared_encoder {
+            // One encoder: the first critic's; targets start as copies again.
+            match &mut critics {
+                Critics::Paper { q, v, v_target } => {
+                    actor.copy_encoder_from(q);
+                    v.copy_encoder_from(q);
+                    v_target.copy_from(v)?;
+                }
+                Critics::Modern {
+                    q1,
+                    q2,
+                    q1_target,
+                    q2_target,
+                } => {
+                    actor.copy_encoder_from(q1);
+                    q2.copy_encoder_from(q1);
+                    q1_target.copy_from(q1)?;
+                    q2_target.copy_from(q2)?;
+                }
+            }
+        }
         let pool = if config.threads > 1 {
             rayon::ThreadPoolBuilder::new()
                 .num_threads(config.threads)
@@ -394,28 +423,83 @@ impl SacAgent {
         ((loss / b as f64) as f32, (entropy / b as f64) as f32)
     }
 
+    /// Shared-encoder forwards of the paper form: the encoder (in `q`) on
+    /// `s`, the target encoder (in `v_target`) on `s'`, every head on those.
+    fn forward_paper_shared(&mut self, batch: &Batch) -> Result<()> {
+        let b = batch.len();
+        let Critics::Paper { q, v, v_target } = &mut self.critics else {
+            return Err(invalid("variant", "critics do not match the variant"));
+        };
+        let sc = &mut self.scratch;
+        copy_into(&mut sc.feat, q.encode_unchecked(&batch.obs, b));
+        copy_into(
+            &mut sc.feat_target,
+            v_target.encode_unchecked(&batch.next_obs, b),
+        );
+        copy_into(&mut sc.q1, q.head_forward(&sc.feat, b));
+        copy_into(&mut sc.v, v.head_forward(&sc.feat, b));
+        copy_into(&mut sc.logits, self.actor.head_forward(&sc.feat, b));
+        copy_into(&mut sc.v_next, v_target.head_forward(&sc.feat_target, b));
+        Ok(())
+    }
+
+    /// Shared-encoder forwards of the modern form: the encoder (in `q1`) on
+    /// `s` and `s'` (frames shared), the target encoder (in `q1_target`) on
+    /// `s'`, every head on those.
+    fn forward_modern_shared(&mut self, batch: &Batch) -> Result<()> {
+        let b = batch.len();
+        let Critics::Modern {
+            q1,
+            q2,
+            q1_target,
+            q2_target,
+        } = &mut self.critics
+        else {
+            return Err(invalid("variant", "critics do not match the variant"));
+        };
+        let sc = &mut self.scratch;
+        q1.encode_pair_unchecked(&batch.obs, &batch.next_obs, b, &mut sc.feat_next);
+        copy_into(&mut sc.feat, &q1.hidden[..sc.feat_next.len()]);
+        copy_into(
+            &mut sc.feat_target,
+            q1_target.encode_unchecked(&batch.next_obs, b),
+        );
+        copy_into(&mut sc.q1, q1.head_forward(&sc.feat, b));
+        copy_into(&mut sc.q2, q2.head_forward(&sc.feat, b));
+        let actor = &mut self.actor;
+        copy_into(&mut sc.logits_next, actor.head_forward(&sc.feat_next, b));
+        copy_into(&mut sc.logits, actor.head_forward(&sc.feat, b));
+        copy_into(&mut sc.q1_next, q1_target.head_forward(&sc.feat_target, b));
+        copy_into(&mut sc.q2_next, q2_target.head_forward(&sc.feat_target, b));
+        Ok(())
+    }
+
     fn update_paper(&mut self, batch: &Batch, par: bool) -> Result<UpdateStats> {
         let (b, a) = (batch.len(), self.num_actions);
         let (gamma, alpha) = (self.config.gamma, self.alpha());
-        {
-            let Critics::Paper { q, v, v_target } = &mut self.critics else {
-                return Err(invalid("variant", "critics do not match the variant"));
-            };
-            let actor = &mut self.actor;
-            let sc = &mut self.scratch;
-            let (obs, next) = (&batch.obs[..], &batch.next_obs[..]);
-            let (logits, q1, vs, vn) = (&mut sc.logits, &mut sc.q1, &mut sc.v, &mut sc.v_next);
-            join2(
-                par,
-                || {
-                    run(actor, obs, b, logits);
-                    run(v_target, next, b, vn);
-                },
-                || {
-                    run(q, obs, b, q1);
-                    run(v, obs, b, vs);
-                },
-            );
+        if self.config.shared_encoder {
+            self.forward_paper_shared(batch)?;
+        } else {
+            {
+                let Critics::Paper { q, v, v_target } = &mut self.critics else {
+                    return Err(invalid("variant", "critics do not match the variant"));
+                };
+                let actor = &mut self.actor;
+                let sc = &mut self.scratch;
+                let (obs, next) = (&batch.obs[..], &batch.next_obs[..]);
+                let (logits, q1, vs, vn) = (&mut sc.logits, &mut sc.q1, &mut sc.v, &mut sc.v_next);
+                join2(
+                    par,
+                    || {
+                        run(actor, obs, b, logits);
+                        run(v_target, next, b, vn);
+                    },
+                    || {
+                        run(q, obs, b, q1);
+                        run(v, obs, b, vs);
+                    },
+                );
+            }
         }
         let q_vals = std::mem::take(&mut self.scratch.q1);
         let (actor_loss, entropy) = self.actor_grad(b, |k| q_vals[k]);
@@ -460,24 +544,36 @@ impl SacAgent {
             return Err(invalid("variant", "critics do not match the variant"));
         };
         let actor = &mut self.actor;
-        let sc = &self.scratch;
-        join2(
-            par,
-            || {
-                backward_and_step(actor, &sc.d_actor, cfg.lr_actor, &cfg, step);
-            },
-            || {
-                join2(
-                    par,
-                    || {
-                        backward_and_step(q, &sc.d_q1, cfg.lr_q, &cfg, step);
-                    },
-                    || {
-                        backward_and_step(v, &sc.d_v, cfg.lr_v, &cfg, step);
-                    },
-                );
-            },
-        );
+        if cfg.shared_encoder {
+            let sc = &mut self.scratch;
+            shared_step(
+                actor,
+                (q, &sc.d_q1, cfg.lr_q),
+                (v, &sc.d_v, cfg.lr_v),
+                (&sc.feat, &sc.d_actor, &mut sc.d_feat, b),
+                &cfg,
+                step,
+            );
+        } else {
+            let sc = &self.scratch;
+            join2(
+                par,
+                || {
+                    backward_and_step(actor, &sc.d_actor, cfg.lr_actor, &cfg, step);
+                },
+                || {
+                    join2(
+                        par,
+                        || {
+                            backward_and_step(q, &sc.d_q1, cfg.lr_q, &cfg, step);
+                        },
+                        || {
+                            backward_and_step(v, &sc.d_v, cfg.lr_v, &cfg, step);
+                        },
+                    );
+                },
+            );
+        }
         span("polyak target update", || {
             v_target.soft_update_from(v, cfg.tau)
         })?;
@@ -495,42 +591,46 @@ impl SacAgent {
     fn update_modern(&mut self, batch: &Batch, par: bool) -> Result<UpdateStats> {
         let (b, a) = (batch.len(), self.num_actions);
         let (gamma, alpha) = (self.config.gamma, self.alpha());
-        {
-            let Critics::Modern {
-                q1,
-                q2,
-                q1_target,
-                q2_target,
-            } = &mut self.critics
-            else {
-                return Err(invalid("variant", "critics do not match the variant"));
-            };
-            let actor = &mut self.actor;
-            let sc = &mut self.scratch;
-            let (obs, next) = (&batch.obs[..], &batch.next_obs[..]);
-            let Scratch {
-                logits,
-                logits_next,
-                q1: q1s,
-                q2: q2s,
-                q1_next,
-                q2_next,
-                ..
-            } = sc;
-            join2(
-                par,
-                || {
-                    let y = actor.forward_pair_unchecked(obs, next, b, logits_next);
-                    logits.clear();
-                    logits.extend_from_slice(y);
-                    run(q1_target, next, b, q1_next);
-                },
-                || {
-                    run(q2_target, next, b, q2_next);
-                    run(q1, obs, b, q1s);
-                    run(q2, obs, b, q2s);
-                },
-            );
+        if self.config.shared_encoder {
+            self.forward_modern_shared(batch)?;
+        } else {
+            {
+                let Critics::Modern {
+                    q1,
+                    q2,
+                    q1_target,
+                    q2_target,
+                } = &mut self.critics
+                else {
+                    return Err(invalid("variant", "critics do not match the variant"));
+                };
+                let actor = &mut self.actor;
+                let sc = &mut self.scratch;
+                let (obs, next) = (&batch.obs[..], &batch.next_obs[..]);
+                let Scratch {
+                    logits,
+                    logits_next,
+                    q1: q1s,
+                    q2: q2s,
+                    q1_next,
+                    q2_next,
+                    ..
+                } = sc;
+                join2(
+                    par,
+                    || {
+                        let y = actor.forward_pair_unchecked(obs, next, b, logits_next);
+                        logits.clear();
+                        logits.extend_from_slice(y);
+                        run(q1_target, next, b, q1_next);
+                    },
+                    || {
+                        run(q2_target, next, b, q2_next);
+                        run(q1, obs, b, q1s);
+                        run(q2, obs, b, q2s);
+                    },
+                );
+            }
         }
         let q1v = std::mem::take(&mut self.scratch.q1);
         let q2v = std::mem::take(&mut self.scratch.q2);
@@ -595,24 +695,36 @@ impl SacAgent {
             return Err(invalid("variant", "critics do not match the variant"));
         };
         let actor = &mut self.actor;
-        let sc = &self.scratch;
-        join2(
-            par,
-            || {
-                backward_and_step(actor, &sc.d_actor, cfg.lr_actor, &cfg, step);
-            },
-            || {
-                join2(
-                    par,
-                    || {
-                        backward_and_step(q1, &sc.d_q1, cfg.lr_q, &cfg, step);
-                    },
-                    || {
-                        backward_and_step(q2, &sc.d_q2, cfg.lr_q, &cfg, step);
-                    },
-                );
-            },
-        );
+        if cfg.shared_encoder {
+            let sc = &mut self.scratch;
+            shared_step(
+                actor,
+                (q1, &sc.d_q1, cfg.lr_q),
+                (q2, &sc.d_q2, cfg.lr_q),
+                (&sc.feat, &sc.d_actor, &mut sc.d_feat, b),
+                &cfg,
+                step,
+            );
+        } else {
+            let sc = &self.scratch;
+            join2(
+                par,
+                || {
+                    backward_and_step(actor, &sc.d_actor, cfg.lr_actor, &cfg, step);
+                },
+                || {
+                    join2(
+                        par,
+                        || {
+                            backward_and_step(q1, &sc.d_q1, cfg.lr_q, &cfg, step);
+                        },
+                        || {
+                            backward_and_step(q2, &sc.d_q2, cfg.lr_q, &cfg, step);
+                        },
+                    );
+                },
+            );
+        }
         span("polyak target update", || {
             q1_target.soft_update_from(q1, cfg.tau)
         })?;
@@ -641,6 +753,49 @@ impl SacAgent {
             mean_q: (mean_q / b as f64) as f32,
         })
     }
+}
+
+fn copy_into(dst: &mut Vec<f32>, src: &[f32]) {
+    dst.clear();
+    dst.extend_from_slice(src);
+}
+
+/// Adam on the tensors `params[from..]` of `net`.
+fn adam_from(net: &mut Network, from: usize, lr: f32, cfg: &SacConfig, step: u64) {
+    let params = &mut net.params[from..];
+    span("adam", || {
+        adam_step(params, lr, &cfg.adam, step, cfg.max_grad_norm)
+    });
+}
+
+/// The backward half of a shared-encoder update: the actor head on the
+/// detached features (its Adam step covers the head only), both critic heads,
+/// the encoder (in `main`) from the sum of their feature gradients, Adam on
+/// `main` (encoder + head) and on the other critic's head, then the encoder's
+/// values copied into the actor and the other critic.
+fn shared_step(
+    actor: &mut Network,
+    (main, d_main, lr_main): (&mut Network, &[f32], f32),
+    (other, d_other, lr_other): (&mut Network, &[f32], f32),
+    (feat, d_actor, d_feat, b): (&[f32], &[f32], &mut Vec<f32>, usize),
+    cfg: &SacConfig,
+    step: u64,
+) {
+    actor.head_backward(feat, d_actor, b);
+    let start = actor.head_start();
+    adam_from(actor, start, cfg.lr_actor, cfg, step);
+    copy_into(d_feat, main.head_backward(feat, d_main, b));
+    for (d, o) in d_feat.iter_mut().zip(other.head_backward(feat, d_other, b)) {
+        *d += o;
+    }
+    main.encoder_backward(d_feat);
+    adam_from(main, 0, lr_main, cfg, step);
+    let start = other.head_start();
+    adam_from(other, start, lr_other, cfg, step);
+    span("shared encoder copy", || {
+        actor.copy_encoder_from(main);
+        other.copy_encoder_from(main);
+    });
 }
 
 /// Backpropagates `d_out` through `net` and applies one Adam step at `lr`
@@ -685,6 +840,51 @@ mod perf {
         }
         let mut b = Batch::default();
         rb.sample_into(32, rng, &mut b).unwrap();
+        b
+    }
+
+    pub(crate) const SMALL: ObservationSpec = ObservationSpec {
+        channels: 2,
+        height: 6,
+        width: 12,
+        history: 3,
+    };
+
+    /// A small CNN + LSTM network for [`SMALL`] frames.
+    pub(crate) fn small_net() -> NetworkConfig {
+        let conv = |o| crate::conv::ConvSpec {
+            out_channels: o,
+            kernel: [3, 3],
+            stride: [1, 1],
+            padding: [1, 1],
+        };
+        NetworkConfig {
+            convs: vec![conv(3), conv(3)],
+            residual: crate::cnn::Residual::Identity { from: 0 },
+            lstm_hidden: 6,
+            lstm_output_relu: true,
+            head_hidden: vec![8],
+        }
+    }
+
+    /// 16 transitions of [`SMALL`] frames from episodes of 5 steps.
+    pub(crate) fn small_batch(rng: &mut ChaCha8Rng) -> Batch {
+        let mut rb = ReplayBuffer::new(SMALL, 100).unwrap();
+        let frame = |rng: &mut ChaCha8Rng| -> Vec<f32> {
+            (0..SMALL.frame_len())
+                .map(|_| rng.random_range(0.0f32..1.0))
+                .collect()
+        };
+        for _ in 0..6 {
+            rb.start_episode(&frame(rng)).unwrap();
+            for t in 0..5 {
+                let a = rng.random_range(0..3);
+                rb.push(a, rng.random_range(-1.0..1.0), t == 4, false, &frame(rng))
+                    .unwrap();
+            }
+        }
+        let mut b = Batch::default();
+        rb.sample_into(16, rng, &mut b).unwrap();
         b
     }
 
@@ -777,6 +977,80 @@ mod perf {
                 "| replay sample_into(32) (outside update) | {:.2} ms | |",
                 sample * 1e3
             );
+        }
+    }
+}
+
+#[cfg(test)]
+mod shared_tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    fn agent(variant: SacVariant, lr_actor: f32) -> (SacAgent, Batch) {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let b = perf::small_batch(&mut rng);
+        let config = SacConfig {
+            variant,
+            network: perf::small_net(),
+            shared_encoder: true,
+            lr_actor,
+            lr_q: 1e-2,
+            lr_v: 1e-2,
+            ..SacConfig::default()
+        };
+        let agent = SacAgent::new(config, perf::SMALL, 3, &mut rng).unwrap();
+        (agent, b)
+    }
+
+    fn encoder_bits(net: &Network) -> Vec<u32> {
+        net.params()[..net.head_start()]
+            .iter()
+            .flat_map(|p| p.value().iter().map(|v| v.to_bits()))
+            .collect()
+    }
+
+    fn head_bits(net: &Network) -> Vec<u32> {
+        net.params()[net.head_start()..]
+            .iter()
+            .flat_map(|p| p.value().iter().map(|v| v.to_bits()))
+            .collect()
+    }
+
+    #[test]
+    fn every_network_carries_the_one_encoder() {
+        for variant in [SacVariant::Paper, SacVariant::Modern] {
+            let (mut a, b) = agent(variant, 1e-2);
+            for _ in 0..3 {
+                a.update(&b).unwrap();
+            }
+            let nets = a.networks();
+            let main = encoder_bits(nets[1].1);
+            // actor, q / q1 and v / q2 share the online encoder ...
+            for (role, net) in [nets[0], nets[2]] {
+                assert_eq!(encoder_bits(net), main, "{role}");
+            }
+            // ... the targets one target encoder, which lags behind it.
+            let target = encoder_bits(nets[3].1);
+            assert_ne!(target, main);
+            if variant == SacVariant::Modern {
+                assert_eq!(encoder_bits(nets[4].1), target);
+            }
+        }
+    }
+
+    #[test]
+    fn actor_gradients_do_not_reach_the_encoder() {
+        for variant in [SacVariant::Paper, SacVariant::Modern] {
+            let (mut still, b) = agent(variant, 0.0);
+            let (mut moving, _) = agent(variant, 1e-2);
+            still.update(&b).unwrap();
+            moving.update(&b).unwrap();
+            assert_ne!(head_bits(still.actor()), head_bits(moving.actor()));
+            for (x, y) in still.networks().iter().zip(moving.networks()).skip(1) {
+                assert_eq!(encoder_bits(x.1), encoder_bits(y.1), "{}", x.0);
+                assert_eq!(head_bits(x.1), head_bits(y.1), "{}", x.0);
+            }
         }
     }
 }

@@ -84,14 +84,17 @@ fn round_trip_is_bit_exact() {
 
 #[test]
 fn resume_equals_an_uninterrupted_run() {
+    // Both forms, with and without the shared encoder.
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("mid.safetensors");
-    for modern in [false, true] {
-        let mut straight = Trainer::new(config(modern, 1), env()).unwrap();
+    for (modern, shared) in [(false, false), (true, false), (false, true), (true, true)] {
+        let mut c = config(modern, 1);
+        c.sac.shared_encoder = shared;
+        let mut straight = Trainer::new(c.clone(), env()).unwrap();
         let mut curve_a = Curve::default();
         straight.run(400, &mut curve_a).unwrap();
 
-        let mut first = Trainer::new(config(modern, 1), env()).unwrap();
+        let mut first = Trainer::new(c, env()).unwrap();
         let mut curve_b = Curve::default();
         // 207 steps ends mid-episode (13-step limit): resume must replay it.
         first.run(207, &mut curve_b).unwrap();

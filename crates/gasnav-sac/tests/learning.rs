@@ -97,7 +97,7 @@ fn blob_net() -> NetworkConfig {
 /// Corridor of 6 cells, 20-step limit: the best return is 0.96; random play
 /// averages well below 0. Pass: greedy return >= 0.9 after 2000 steps, for
 /// at least 2 of 3 seeds.
-fn chain_case(make: fn(NetworkConfig) -> SacConfig) {
+fn chain_case(make: impl Fn(NetworkConfig) -> SacConfig) {
     let mut passed = Vec::new();
     for seed in 0..3 {
         let mut eval_env = Chain::new(6, 20, 2);
@@ -119,7 +119,7 @@ fn chain_case(make: fn(NetworkConfig) -> SacConfig) {
 
 /// Blob bands: random play returns 1/3. Pass: greedy mean return >= 0.9 over
 /// 60 evaluation episodes after 800 steps, for at least 2 of 3 seeds.
-fn blob_case(make: fn(NetworkConfig) -> SacConfig) {
+fn blob_case(make: impl Fn(NetworkConfig) -> SacConfig) {
     let mut passed = Vec::new();
     for seed in 0..3 {
         let mut eval_env = Blob::new(2);
@@ -137,6 +137,13 @@ fn blob_case(make: fn(NetworkConfig) -> SacConfig) {
     let ok = passed.iter().filter(|(_, r)| *r >= 0.9).count();
     eprintln!("blob returns per seed: {passed:?}");
     assert!(ok >= 2, "blob returns per seed: {passed:?}");
+}
+
+fn shared(make: fn(NetworkConfig) -> SacConfig) -> impl Fn(NetworkConfig) -> SacConfig {
+    move |n| SacConfig {
+        shared_encoder: true,
+        ..make(n)
+    }
 }
 
 #[test]
@@ -157,4 +164,24 @@ fn paper_form_reads_the_image() {
 #[test]
 fn modern_form_reads_the_image() {
     blob_case(modern_form);
+}
+
+#[test]
+fn shared_encoder_paper_form_learns_the_chain() {
+    chain_case(shared(paper_form));
+}
+
+#[test]
+fn shared_encoder_modern_form_learns_the_chain() {
+    chain_case(shared(modern_form));
+}
+
+#[test]
+fn shared_encoder_paper_form_reads_the_image() {
+    blob_case(shared(paper_form));
+}
+
+#[test]
+fn shared_encoder_modern_form_reads_the_image() {
+    blob_case(shared(modern_form));
 }
