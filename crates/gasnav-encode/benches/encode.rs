@@ -11,7 +11,8 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use gasnav_encode::{
-    GuidanceConfig, GuidanceEncoder, OrganizedScanGeometry, RangeImageConfig, RangeImageEncoder,
+    GuidanceConfig, GuidanceEncoder, OrganizedRangeEncoder, OrganizedScanGeometry,
+    RangeImageConfig, RangeImageEncoder,
 };
 use nalgebra::{Point2, Point3};
 use rand::{Rng, SeedableRng};
@@ -66,6 +67,10 @@ fn bench(c: &mut Criterion) {
                 enc.encode_organized(black_box(&ranges), &geometry, &mut image)
                     .unwrap()
             })
+        });
+        let mut plan = OrganizedRangeEncoder::new(&enc, &geometry).unwrap();
+        c.bench_function(&format!("range_image_16x1800_planned_M{columns}"), |b| {
+            b.iter(|| plan.encode(black_box(&ranges), &mut image).unwrap())
         });
     }
     let enc = GuidanceEncoder::new(
@@ -135,11 +140,16 @@ fn cpu_probe(_c: &mut Criterion) {
                     .unwrap(),
             );
         });
-        if let (Some((p, pn)), Some((o, on))) = (points_s, organized_s) {
+        let mut plan = OrganizedRangeEncoder::new(&enc, &geometry).unwrap();
+        let planned_s = cpu_per_call(|| {
+            black_box(plan.encode(black_box(&ranges), &mut image).unwrap());
+        });
+        if let (Some((p, pn)), Some((o, on)), Some((q, qn))) = (points_s, organized_s, planned_s) {
             eprintln!(
-                "cpu_probe range_image_16x1800 M{columns}: points {:.1} µs CPU/call ({pn} calls), organized {:.1} µs CPU/call ({on} calls)",
+                "cpu_probe range_image_16x1800 M{columns}: points {:.1} µs CPU/call ({pn} calls), organized {:.1} µs CPU/call ({on} calls), planned {:.1} µs CPU/call ({qn} calls)",
                 p * 1e6,
-                o * 1e6
+                o * 1e6,
+                q * 1e6
             );
         }
     }

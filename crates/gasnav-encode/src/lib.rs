@@ -4,6 +4,8 @@
 //! - [`RangeImageEncoder`]: LiDAR points (velodyne frame) to the range image E (Eq. 3–5).
 //! - [`RangeImageEncoder::encode_organized`]: the same image E from an organised scan (ranges
 //!   per ring and azimuth column, [`OrganizedScanGeometry`]), without per-point trigonometry.
+//! - [`OrganizedRangeEncoder`]: the same again with the beam-to-pixel plan of one fixed scan
+//!   geometry built once (bit-identical, the fastest path for a simulator or a fixed driver).
 //! - [`GuidanceEncoder`]: robot pose + local goal to the guidance image K (Eq. 6–8).
 //! - [`ConcentrationImageEncoder`]: ring concentration samples to an image (the "Raw Data" baseline).
 //! - [`FrameEncoder`]: E and K as one two-channel frame.
@@ -21,6 +23,7 @@ mod error;
 mod frame;
 mod guidance;
 mod organized;
+mod organized_plan;
 mod range_image;
 mod stack;
 
@@ -31,5 +34,6 @@ pub use error::{EncodeError, Result};
 pub use frame::FrameEncoder;
 pub use guidance::{GuidanceConfig, GuidanceEncoder, GuidanceInfo};
 pub use organized::{MAX_ORGANIZED_CHANNELS, OrganizedScanGeometry};
+pub use organized_plan::OrganizedRangeEncoder;
 pub use range_image::{Pixel, RangeImageConfig, RangeImageEncoder, RangeImageStats};
 pub use stack::FrameStack;

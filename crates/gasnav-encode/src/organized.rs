@@ -32,7 +32,7 @@ pub const MAX_ORGANIZED_CHANNELS: usize = 256;
 /// Beams per column block: the block's column bins and filtered ranges live on the stack.
 const BLOCK: usize = 64;
 /// Marks a column or channel outside the image window.
-const OUTSIDE: u32 = u32::MAX;
+pub(crate) const OUTSIDE: u32 = u32::MAX;
 /// Lanes of the vectorised filter (`BLOCK` is a multiple of it).
 const LANES: usize = 8;
 
@@ -139,7 +139,7 @@ impl OrganizedScanGeometry {
 
 impl RangeImageEncoder {
     /// Image row of channel `k` of `geometry`, or [`OUTSIDE`].
-    fn organized_row(&self, geometry: &OrganizedScanGeometry, k: usize) -> u32 {
+    pub(crate) fn organized_row(&self, geometry: &OrganizedScanGeometry, k: usize) -> u32 {
         let config = self.config();
         let v = ((geometry.elevation_rad(k) - config.elevation_min_rad)
             / config.elevation_step_rad())
@@ -278,7 +278,7 @@ impl RangeImageEncoder {
 /// Scan column to image column for one call: with a full-circle window the image column of
 /// scan column `j` is `floor(u0 + j * ratio) mod M` with `u0` reduced to `[0, M)` once, so no
 /// per-column `fmod` or `floor` call; other windows use the general form.
-struct ColumnMap {
+pub(crate) struct ColumnMap {
     /// `Some((u0, ratio))` for a full-circle window.
     wrapping: Option<(f64, f64)>,
     /// Image columns M.
@@ -286,7 +286,7 @@ struct ColumnMap {
 }
 
 impl ColumnMap {
-    fn new(encoder: &RangeImageEncoder, geometry: &OrganizedScanGeometry) -> Self {
+    pub(crate) fn new(encoder: &RangeImageEncoder, geometry: &OrganizedScanGeometry) -> Self {
         let config = encoder.config();
         let columns = config.columns;
         let wrapping = config.azimuth_wraps().then(|| {
@@ -303,7 +303,7 @@ impl ColumnMap {
     }
 
     /// Image columns of scan columns `block_start..block_start + bins.len()`.
-    fn fill(
+    pub(crate) fn fill(
         &self,
         encoder: &RangeImageEncoder,
         geometry: &OrganizedScanGeometry,

@@ -14,7 +14,9 @@
 //! channels x (columns + sum of obstacle spans). Per obstacle the direction-independent part of
 //! the 2D intersection is computed once per scan, the span is walked with an incremental wrap,
 //! and (channels ordered by elevation) the channel loop stops at the first beam that climbs
-//! above the obstacle, since every higher one does too. Exact for convex upright prisms (a test
+//! above the obstacle, since every higher one does too; it starts at the first channel that is
+//! still above the floor where the obstacle's circumscribed circle begins (lower beams reach the
+//! floor first in every column of the span). Exact for convex upright prisms (a test
 //! keeps the straightforward per-channel version and checks the two agree bit for bit);
 //! allocation-free once its scratch has grown to the scan's column count.
 
@@ -122,6 +124,17 @@ impl LidarCaster for FastCaster {
             };
             let h = o.height_m;
             let rays = o.rays_from(o.pose.yaw_rad.sin_cos(), &origin);
+            // Channels that reach the floor before the obstacle in every column: with
+            // s_in >= s_lb (the circumscribed circle, minus a rounding margin) and e < 0,
+            // z(s_in) <= z(s_lb) < 0 (monotone rounding), so such a beam neither hits the side
+            // nor (being below the floor, z < 0 <= h) the top: the loop would skip it.
+            let s_lb = ((d - radius) * (1.0 - 1e-9) - 1e-12).max(0.0);
+            let first_channel = scan
+                .elevation
+                .iter()
+                .take_while(|&&(_, _, te)| te < 0.0 && z0 + s_lb * te < 0.0)
+                .count();
+            let channels = scan.elevation.get(first_channel..).unwrap_or(&[]);
             // Walk the span with an incremental wrap (no integer division per column).
             let mut j = j_lo.rem_euclid(m as i64) as usize;
             for _ in 0..count {
@@ -134,7 +147,7 @@ impl LidarCaster for FastCaster {
                     continue;
                 };
                 let s_in = t_in.max(0.0);
-                for (k, &(_, ce, te)) in scan.elevation.iter().enumerate() {
+                for (k, &(_, ce, te)) in (first_channel..).zip(channels) {
                     let z_in = z0 + s_in * te;
                     let s_hit = if (0.0..=h).contains(&z_in) {
                         s_in
