@@ -127,6 +127,91 @@ pub(crate) fn gemm(
     faer::linalg::matmul::matmul(dst, acc, a.view(m, k), b.view(k, n), 1.0f32, par);
 }
 
+/// Matrix times a few vectors in one pass over the matrix (memory-bound
+/// inference): `out[q, r] (+)= sum_j w[r, j] xs[q, j]` for the `rows x cols`
+/// row-major `w` and the `nq` vectors `xs [nq, cols]`, `out [nq, rows]`.
+/// Each weight row is read once for all vectors, with the widest SIMD the
+/// CPU has (AVX2 + FMA here, dispatched at run time by `pulp`); the
+/// summation order depends on that width only, so a machine always gives
+/// the same bits.
+pub(crate) fn gemv_many(
+    out: &mut [f32],
+    accumulate: bool,
+    w: &[f32],
+    rows: usize,
+    cols: usize,
+    xs: &[f32],
+    nq: usize,
+) {
+    if cols == 0 {
+        if !accumulate {
+            out[..nq * rows].fill(0.0);
+        }
+        return;
+    }
+    pulp::Arch::new().dispatch(GemvMany {
+        out,
+        accumulate,
+        w,
+        rows,
+        cols,
+        xs,
+        nq,
+    });
+}
+
+struct GemvMany<'a> {
+    out: &'a mut [f32],
+    accumulate: bool,
+    w: &'a [f32],
+    rows: usize,
+    cols: usize,
+    xs: &'a [f32],
+    nq: usize,
+}
+
+impl pulp::WithSimd for GemvMany<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> Self::Output {
+        let Self {
+            out,
+            accumulate,
+            w,
+            rows,
+            cols,
+            xs,
+            nq,
+        } = self;
+        for (r, row) in w[..rows * cols].chunks_exact(cols).enumerate() {
+            let (rh, rt) = S::as_simd_f32s(row);
+            for q in 0..nq {
+                let (xh, xt) = S::as_simd_f32s(&xs[q * cols..(q + 1) * cols]);
+                // Four independent accumulators hide the FMA latency.
+                let mut acc = [simd.splat_f32s(0.0); 4];
+                let (r4, r1) = rh.split_at(rh.len() / 4 * 4);
+                let (x4, x1) = xh.split_at(r4.len());
+                for (wc, xc) in r4.chunks_exact(4).zip(x4.chunks_exact(4)) {
+                    for l in 0..4 {
+                        acc[l] = simd.mul_add_f32s(wc[l], xc[l], acc[l]);
+                    }
+                }
+                for (wv, xv) in r1.iter().zip(x1) {
+                    acc[0] = simd.mul_add_f32s(*wv, *xv, acc[0]);
+                }
+                let v = simd.add_f32s(simd.add_f32s(acc[0], acc[1]), simd.add_f32s(acc[2], acc[3]));
+                let mut sum = simd.reduce_sum_f32s(v);
+                for (a, b) in rt.iter().zip(xt) {
+                    sum = a.mul_add(*b, sum);
+                }
+                let d = &mut out[q * rows + r];
+                *d = if accumulate { *d + sum } else { sum };
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -194,6 +279,26 @@ mod tests {
     }
 
     #[test]
+    fn gemv_many_matches_naive() {
+        let (rows, cols) = (13, 21);
+        let w: Vec<f32> = (0..rows * cols).map(|i| (i as f32 * 0.37).sin()).collect();
+        let xs: Vec<f32> = (0..3 * cols).map(|i| (i as f32 * 0.11).cos()).collect();
+        let mut out = vec![1.0; 3 * rows];
+        gemv_many(&mut out, false, &w, rows, cols, &xs, 3);
+        for q in 0..3 {
+            let want = naive(&w, &xs[q * cols..(q + 1) * cols], rows, cols, 1);
+            for r in 0..rows {
+                assert!((out[q * rows + r] - want[r]).abs() < 1e-5);
+            }
+        }
+        let before = out.clone();
+        gemv_many(&mut out, true, &w, rows, cols, &xs, 3);
+        for (a, b) in out.iter().zip(&before) {
+            assert!((a - 2.0 * b).abs() < 1e-5);
+        }
+    }
+
+    #[test]
     fn strided_operands() {
         // A is rows 0,2,4 of a 6x4 matrix viewed with stride 8.
         let big: Vec<f32> = (0..24).map(|i| i as f32).collect();
@@ -226,6 +331,55 @@ mod tests {
 #[cfg(test)]
 mod perf {
     use super::*;
+
+    /// Batch-1 inference shapes of the paper preset, faer vs `gemv_many`, CPU time:
+    /// `cargo test -p gasnav-sac --lib gemv_shapes -- --ignored --nocapture`.
+    #[test]
+    #[ignore = "timing probe, not a test"]
+    fn gemv_shapes() {
+        eprintln!("pulp arch: {:?}", pulp::Arch::new());
+        for &(rows, cols, nq) in &[
+            (4096, 640, 1),
+            (4096, 1024, 1),
+            (4096, 1024, 2),
+            (512, 1024, 1),
+        ] {
+            let w: Vec<f32> = (0..rows * cols).map(|i| (i % 13) as f32 * 0.01).collect();
+            let x = vec![0.5f32; nq * cols];
+            let mut out = vec![0.0f32; nq * rows];
+            let reps = 50;
+            let cpu = crate::prof::thread_cpu_s;
+            let t0 = cpu();
+            for _ in 0..reps {
+                gemm(&mut out, 0, false, Op::n(&x), Op::t(&w), nq, cols, rows, 1);
+            }
+            let faer = (cpu() - t0) / f64::from(reps);
+            let t0 = cpu();
+            let w0 = std::time::Instant::now();
+            for _ in 0..reps {
+                gemv_many(&mut out, false, &w, rows, cols, &x, nq);
+            }
+            let own = (cpu() - t0) / f64::from(reps);
+            eprintln!(
+                "  gemv_many wall {:.3} ms",
+                w0.elapsed().as_secs_f64() * 1e3 / f64::from(reps)
+            );
+            let t0 = cpu();
+            for _ in 0..reps {
+                gemm(&mut out, 0, false, Op::n(&w), Op::t(&x), rows, cols, nq, 1);
+            }
+            let faer_t = (cpu() - t0) / f64::from(reps);
+            eprintln!("  faer W X^T: {:.3} ms", faer_t * 1e3);
+            let gb = (rows * cols * 4) as f64 / 1e9;
+            eprintln!(
+                "{rows}x{cols} x {nq} vectors: faer {:.3} ms ({:.1} GB/s), gemv_many {:.3} ms ({:.1} GB/s)",
+                faer * 1e3,
+                gb / faer,
+                own * 1e3,
+                gb / own
+            );
+        }
+    }
 
     /// Manual timing probe: `cargo test --release -p gasnav-sac --lib gemm_shapes -- --ignored --nocapture`.
     #[test]

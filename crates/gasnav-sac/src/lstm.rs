@@ -9,7 +9,7 @@
 //!
 //! Input rows are ordered `[batch, T, I]` (row `b*T + t`).
 
-use crate::gemm::{Op, gemm};
+use crate::gemm::{Op, gemm, gemv_many};
 use crate::param::Param;
 use crate::prof::span;
 use rand::Rng;
@@ -25,13 +25,30 @@ fn tanh(x: f32) -> f32 {
     1.0 - 2.0 / ((2.0 * x).exp() + 1.0)
 }
 
+/// One cell step of one sample: pre-activations `a [4H]` (gate order i, f,
+/// g, o), the previous cell state (`None` = zero) -> new `c`, `h` (`[H]`).
+/// The same arithmetic as one sample of [`Lstm::recur`].
+pub(crate) fn cell(a: &[f32], c_prev: Option<&[f32]>, c: &mut [f32], h: &mut [f32]) {
+    let hd = h.len();
+    for j in 0..hd {
+        let i = sigmoid(a[j]);
+        let f = sigmoid(a[hd + j]);
+        let gg = tanh(a[2 * hd + j]);
+        let o = sigmoid(a[3 * hd + j]);
+        let cp = c_prev.map_or(0.0, |cp| cp[j]);
+        let cn = f * cp + i * gg;
+        c[j] = cn;
+        h[j] = o * tanh(cn);
+    }
+}
+
 /// LSTM layer with its per-step caches.
 #[derive(Debug, Clone)]
 pub(crate) struct Lstm {
     pub(crate) inp: usize,
     pub(crate) hid: usize,
     w_ih: usize,
-    w_hh: usize,
+    pub(crate) w_hh: usize,
     b_ih: usize,
     b_hh: usize,
     /// `[batch*T, 4H]`: input projections plus both biases.
@@ -145,6 +162,26 @@ impl Lstm {
             for ((v, a), b) in row.iter_mut().zip(bi).zip(bh) {
                 *v += a + b;
             }
+        }
+    }
+
+    /// Input projection of one input `x [I]` into `out [4H]` by one
+    /// memory-bound pass over `W_ih` (batch-1 inference).
+    pub(crate) fn project_one(&self, params: &[Param], x: &[f32], out: &mut [f32]) {
+        let g = 4 * self.hid;
+        let out = &mut out[..g];
+        gemv_many(
+            out,
+            false,
+            &params[self.w_ih].value,
+            g,
+            self.inp,
+            &x[..self.inp],
+            1,
+        );
+        let (bi, bh) = (&params[self.b_ih].value, &params[self.b_hh].value);
+        for ((v, a), b) in out.iter_mut().zip(bi).zip(bh) {
+            *v += a + b;
         }
     }
 

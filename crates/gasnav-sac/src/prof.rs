@@ -7,7 +7,7 @@
 #[cfg(not(test))]
 pub(crate) use noop::span;
 #[cfg(test)]
-pub(crate) use recording::{record, span, totals};
+pub(crate) use recording::{record, span, thread_cpu_s, totals};
 
 #[cfg(test)]
 mod recording {
@@ -34,6 +34,15 @@ mod recording {
             }
         });
         r
+    }
+
+    /// CPU seconds this thread has run (Linux `/proc/thread-self/schedstat`;
+    /// 0 elsewhere): unlike wall time, not inflated by other processes.
+    pub(crate) fn thread_cpu_s() -> f64 {
+        std::fs::read_to_string("/proc/thread-self/schedstat")
+            .ok()
+            .and_then(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+            .map_or(0.0, |ns| ns * 1e-9)
     }
 
     /// Switches recording on (clearing the totals) or off.
