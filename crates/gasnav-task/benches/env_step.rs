@@ -6,7 +6,17 @@
 //! scene: LiDAR scan, E + K encoding (from points, and from the organised ranges the
 //! environment uses), plume (ring + centre read + advance), GFOA proposal,
 //! reward, and the Tradition (VFH+) decision.
-#![allow(clippy::unwrap_used, clippy::expect_used, reason = "benchmark setup")]
+//!
+//! `GASNAV_CPU_PROBE=1` first prints the **CPU time** of a step and of each stage for S_r 4x4/30,
+//! S_r 8x8/120 and S_d 4x4/10 (this thread's run time from `/proc/thread-self/schedstat`, ns
+//! resolution; resets excluded): unlike criterion's wall time it does not count the time other
+//! processes hold the core, so it stays meaningful on a shared machine.
+#![allow(
+    clippy::unwrap_used,
+    clippy::expect_used,
+    clippy::print_stderr,
+    reason = "benchmark setup and report"
+)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use gasnav_encode::{GuidanceEncoder, OrganizedScanGeometry, RangeImageEncoder};
@@ -14,7 +24,7 @@ use gasnav_expert::{ExpertConfig, GasObservation, RingSample};
 use gasnav_plume::{ConcentrationField, GaussianSourceConfig, IsotropicGaussian, SensorRing};
 use gasnav_reward::{Reward, RewardInput};
 use gasnav_sac::Environment;
-use gasnav_sim::{FastCaster, LidarScan, RobotModel, Scene, World};
+use gasnav_sim::{FastCaster, LidarCaster, LidarScan, RobotModel, Scene, World};
 use gasnav_task::{
     GasSearchEnv, Policy, PolicyInput, TraditionPolicy, evaluation_seed, preset_config,
 };
@@ -158,5 +168,272 @@ fn stages(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, env_steps, stages);
+/// This thread's CPU time in ns (`/proc/thread-self/schedstat`, field 1; Linux).
+fn thread_cpu_ns() -> Option<u64> {
+    let stat = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    stat.split_whitespace().next()?.parse().ok()
+}
+
+/// CPU µs per call of `f` over at least `min_cpu_s` CPU seconds (calls in batches of 50).
+fn cpu_us_per_call(min_cpu_s: f64, mut f: impl FnMut()) -> Option<f64> {
+    let start = thread_cpu_ns()?;
+    let mut calls = 0_u64;
+    loop {
+        for _ in 0..50 {
+            f();
+        }
+        calls += 50;
+        let spent = thread_cpu_ns()?.saturating_sub(start);
+        if spent as f64 >= min_cpu_s * 1e9 {
+            return Some(spent as f64 / 1e3 / calls as f64);
+        }
+    }
+}
+
+/// FNV-1a over 64-bit words.
+fn fnv(hash: &mut u64, word: u64) {
+    for byte in word.to_le_bytes() {
+        *hash ^= u64::from(byte);
+        *hash = hash.wrapping_mul(0x0100_0000_01b3);
+    }
+}
+
+/// `GASNAV_FINGERPRINT=1`: prints a hash of every observation, reward, pose, scan point and
+/// Tradition action of fixed episodes, so two builds (before and after a performance change)
+/// can be compared for bit-identical behaviour. Uses only API that predates the performance
+/// pass, so the same file runs against the old code.
+fn fingerprint(_c: &mut Criterion) {
+    if std::env::var("GASNAV_FINGERPRINT").is_err() {
+        return;
+    }
+    for name in [
+        "sr-4x4-30",
+        "sr-8x8-120",
+        "sd-4x4-10",
+        "sm-4x4-30",
+        "sc-4x4-30",
+    ] {
+        let config = preset_config(name).unwrap();
+        let mut env = GasSearchEnv::new(config.clone()).unwrap();
+        let mut tradition = TraditionPolicy::new(config.vfh.clone()).unwrap();
+        let mut hash = 0xcbf2_9ce4_8422_2325_u64;
+        let mut steps = 0_u32;
+        for episode in 0..4_u32 {
+            env.reset(evaluation_seed(3, episode)).unwrap();
+            tradition.reset(u64::from(episode));
+            for t in 0..200_u32 {
+                for v in env.frame() {
+                    fnv(&mut hash, u64::from(v.to_bits()));
+                }
+                for p in env.scan_points() {
+                    fnv(&mut hash, u64::from(p.x.to_bits()));
+                    fnv(&mut hash, u64::from(p.y.to_bits()));
+                    fnv(&mut hash, u64::from(p.z.to_bits()));
+                }
+                let pose = env.info().pose;
+                fnv(&mut hash, pose.x_m.to_bits());
+                fnv(&mut hash, pose.y_m.to_bits());
+                fnv(&mut hash, pose.yaw_rad.to_bits());
+                fnv(&mut hash, env.info().clearance_m.to_bits());
+                // Tradition in even episodes, a fixed action cycle in odd ones.
+                let action = if episode % 2 == 0 {
+                    let input = PolicyInput::from_env(&env).unwrap();
+                    tradition.act(&input).unwrap().index()
+                } else {
+                    [0, 0, 1, 0, 2, 0, 0, 3][(t % 8) as usize]
+                };
+                fnv(&mut hash, action as u64);
+                let out = env.step(action).unwrap();
+                steps += 1;
+                fnv(&mut hash, u64::from(out.reward.to_bits()));
+                fnv(&mut hash, u64::from(env.info().collided));
+                if out.done() {
+                    break;
+                }
+            }
+        }
+        eprintln!("fingerprint {name}: {hash:016x} ({steps} steps)");
+    }
+}
+
+/// `GASNAV_CPU_PROBE=1`: CPU µs per env step and per stage (see the module docs).
+fn cpu_probe(_c: &mut Criterion) {
+    if std::env::var("GASNAV_CPU_PROBE").is_err() {
+        return;
+    }
+    let report = |preset: &str, stage: &str, us: Option<f64>| match us {
+        Some(us) => eprintln!("cpu_probe {preset} {stage}: {us:.1} µs CPU/call"),
+        None => eprintln!("cpu_probe {preset} {stage}: no /proc/thread-self/schedstat"),
+    };
+    for name in ["sr-4x4-30", "sr-8x8-120", "sd-4x4-10"] {
+        let config = preset_config(name).unwrap();
+        // Whole steps; the CPU time of resets is measured and taken out.
+        let mut env = GasSearchEnv::new(config.clone()).unwrap();
+        let mut episode = 0;
+        env.reset(evaluation_seed(0, episode)).unwrap();
+        let mut k = 0_usize;
+        let mut reset_ns = 0_u64;
+        let mut steps = 0_u64;
+        let start = thread_cpu_ns();
+        while thread_cpu_ns().zip(start).map(|(t, s)| t - s - reset_ns) < Some(2_000_000_000) {
+            for _ in 0..50 {
+                let action = if k.is_multiple_of(2) { 1 } else { 2 };
+                k += 1;
+                let out = env.step(action).unwrap();
+                steps += 1;
+                if out.done() {
+                    episode += 1;
+                    let t0 = thread_cpu_ns().unwrap_or(0);
+                    env.reset(evaluation_seed(0, episode)).unwrap();
+                    reset_ns += thread_cpu_ns().unwrap_or(0).saturating_sub(t0);
+                }
+            }
+        }
+        let step_us = thread_cpu_ns()
+            .zip(start)
+            .map(|(t, s)| (t - s - reset_ns) as f64 / 1e3 / steps as f64);
+        report(name, "env_step", step_us);
+        if let Some(us) = step_us {
+            eprintln!(
+                "cpu_probe {name} env_step: {:.0} steps/s per core ({steps} steps, {episode} resets excluded)",
+                1e6 / us
+            );
+        }
+
+        // Stages on the preset's scene for seed 7, robot at its start pose.
+        let scene = Scene::generate(&config.scene, 7).unwrap();
+        let robot = RobotModel::burger().unwrap();
+        let world = World::new(robot.clone(), scene.clone(), config.world.clone()).unwrap();
+        let mut moving = world.clone();
+        report(
+            name,
+            "world_step (turn, 10 sub-steps)",
+            cpu_us_per_call(0.5, || {
+                moving.set_pose(scene.start).unwrap();
+                black_box(moving.step(gasnav_sim::Action::TurnLeft));
+            }),
+        );
+        let mut caster = FastCaster::new();
+        let mut scan = LidarScan::new(&config.lidar).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        let tf = world.map_from_velodyne();
+        report(
+            name,
+            "scan cast (fast caster, ranges)",
+            cpu_us_per_call(0.5, || {
+                caster
+                    .cast(world.room(), world.obstacles(), black_box(&tf), &mut scan)
+                    .unwrap();
+            }),
+        );
+        report(
+            name,
+            "scan cast + points (World::scan)",
+            cpu_us_per_call(0.5, || {
+                black_box(world.scan(&mut caster, &mut scan, &mut rng).unwrap().len());
+            }),
+        );
+        let range = RangeImageEncoder::new(config.image.range.clone()).unwrap();
+        let guidance =
+            GuidanceEncoder::new(config.image.guidance.clone(), &config.image.range).unwrap();
+        let n = range.image_len();
+        let mut frame = vec![0.0_f32; 2 * n];
+        let geometry = OrganizedScanGeometry {
+            channels: config.lidar.channels,
+            columns: config.lidar.columns,
+            min_elevation_rad: config.lidar.min_elevation_rad,
+            max_elevation_rad: config.lidar.max_elevation_rad,
+            azimuth_start_rad: -std::f64::consts::PI,
+        };
+        let ranges = scan.ranges_m().to_vec();
+        let pose = world.pose().to_isometry2();
+        let goal = Point2::new(1.0, 0.5);
+        report(
+            name,
+            "encode E (organised)",
+            cpu_us_per_call(0.5, || {
+                let (e, _) = frame.split_at_mut(n);
+                range
+                    .encode_organized(black_box(&ranges), &geometry, e)
+                    .unwrap();
+            }),
+        );
+        report(
+            name,
+            "encode K",
+            cpu_us_per_call(0.5, || {
+                let (_, k) = frame.split_at_mut(n);
+                guidance.encode(&pose, black_box(&goal), k).unwrap();
+            }),
+        );
+        let mut field = IsotropicGaussian::new(
+            GaussianSourceConfig::default(),
+            Point3::new(scene.source.x, scene.source.y, config.sensors.height_m),
+        )
+        .unwrap();
+        let ring = SensorRing::new(config.sensors).unwrap();
+        let mut samples = Vec::with_capacity(config.sensors.count);
+        let centre = world.pose().position();
+        report(
+            name,
+            "plume (advance + centre + ring)",
+            cpu_us_per_call(0.2, || {
+                field.advance(0.5).unwrap();
+                let c0 = ring.read_center(&field, &centre);
+                ring.sample(&field, &centre, 0.3, &mut samples).unwrap();
+                black_box((c0, samples.len()));
+            }),
+        );
+        let c0 = ring.read_center(&field, &centre);
+        let expert_ring: Vec<RingSample> = samples
+            .iter()
+            .map(|s| RingSample::new(Point2::new(s.position_m.x, s.position_m.y), s.concentration))
+            .collect();
+        let mut expert = ExpertConfig::default().build(3).unwrap();
+        report(
+            name,
+            "GFOA proposal",
+            cpu_us_per_call(0.2, || {
+                let obs = GasObservation::new(centre, 0.3, c0, &expert_ring);
+                black_box(expert.propose(&obs).unwrap());
+            }),
+        );
+        let reward = Reward::new(config.reward.clone()).unwrap();
+        let input = RewardInput {
+            pose_before: pose,
+            pose_after: pose,
+            goal_before: goal,
+            goal_after: goal,
+            clearance_m: 0.4,
+            collided: false,
+        };
+        report(
+            name,
+            "reward",
+            cpu_us_per_call(0.2, || {
+                black_box(reward.evaluate(black_box(&input)).unwrap());
+            }),
+        );
+        report(
+            name,
+            "clearance query",
+            cpu_us_per_call(0.2, || {
+                black_box(black_box(&world).clearance_m());
+            }),
+        );
+        let mut env = GasSearchEnv::new(config.clone()).unwrap();
+        env.reset(evaluation_seed(0, 1)).unwrap();
+        let mut tradition = TraditionPolicy::new(config.vfh.clone()).unwrap();
+        report(
+            name,
+            "Tradition decision (VFH+ + sweep; not part of a step)",
+            cpu_us_per_call(0.5, || {
+                let input = PolicyInput::from_env(&env).unwrap();
+                black_box(tradition.act(&input).unwrap());
+            }),
+        );
+    }
+}
+
+criterion_group!(benches, fingerprint, cpu_probe, env_steps, stages);
 criterion_main!(benches);

@@ -27,7 +27,8 @@ use crate::info::{RingReading, StepInfo};
 use crate::metrics::{EpisodeOutcome, EpisodeSummary};
 use crate::seeds::{Component, EVALUATION_SEED_BIT, component_rng, component_seed};
 use gasnav_encode::{
-    ConcentrationImageEncoder, GuidanceEncoder, OrganizedScanGeometry, RangeImageEncoder,
+    ConcentrationImageEncoder, GuidanceEncoder, OrganizedRangeEncoder, OrganizedScanGeometry,
+    RangeImageEncoder,
 };
 use gasnav_expert::{Expert, GasObservation, RingSample, SearchArea};
 use gasnav_plume::{
@@ -90,8 +91,8 @@ pub struct GasSearchEnv {
     robot: RobotModel,
     caster: FastCaster,
     scan: LidarScan,
-    range: RangeImageEncoder,
-    geometry: OrganizedScanGeometry,
+    /// E from the scan's organised ranges, its beam-to-pixel plan built once.
+    range: OrganizedRangeEncoder,
     guidance: GuidanceEncoder,
     concentration_image: ConcentrationImageEncoder,
     ring: SensorRing,
@@ -152,7 +153,8 @@ impl GasSearchEnv {
         let scan = LidarScan::new(&config.lidar)?;
         let range = RangeImageEncoder::new(config.image.range.clone())?;
         // E is encoded from the scan's organised ranges (one per beam, known directions): the
-        // same image as from its points, without an arctangent per point.
+        // same image as from its points, without an arctangent per point; the plan (row of
+        // each channel, image column of each scan column) is built here once.
         let geometry = OrganizedScanGeometry {
             channels: config.lidar.channels,
             columns: config.lidar.columns,
@@ -160,7 +162,7 @@ impl GasSearchEnv {
             max_elevation_rad: config.lidar.max_elevation_rad,
             azimuth_start_rad: -std::f64::consts::PI,
         };
-        geometry.validate()?;
+        let range = OrganizedRangeEncoder::new(&range, &geometry)?;
         let guidance = GuidanceEncoder::new(config.image.guidance.clone(), &config.image.range)?;
         let concentration_image = ConcentrationImageEncoder::new(
             config.image.concentration.clone(),
@@ -190,7 +192,6 @@ impl GasSearchEnv {
             robot,
             scan,
             range,
-            geometry,
             guidance,
             concentration_image,
             ring,
@@ -411,8 +412,7 @@ impl GasSearchEnv {
         let map_from_robot = episode.world.pose().to_isometry2();
         let n = self.range.image_len();
         let (e, k) = self.frame.split_at_mut(n);
-        self.range
-            .encode_organized(self.scan.ranges_m(), &self.geometry, e)?;
+        self.range.encode(self.scan.ranges_m(), e)?;
         if self.config.guidance.mode == GuidanceMode::RawData {
             self.raw_positions.clear();
             self.raw_values.clear();
@@ -618,5 +618,33 @@ impl Environment for GasSearchEnv {
 
     fn frame(&self) -> &[f32] {
         &self.frame
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::preset::preset_config;
+
+    /// The environment encodes E with the precomputed plan: bit for bit what
+    /// `encode_organized` makes from the same scan.
+    #[test]
+    fn range_channel_is_encode_organized_of_the_scan() {
+        let config = preset_config("sr-4x4-30").unwrap();
+        let encoder = RangeImageEncoder::new(config.image.range.clone()).unwrap();
+        let mut env = GasSearchEnv::new(config).unwrap();
+        env.reset(11).unwrap();
+        let n = encoder.image_len();
+        let mut expected = vec![0.0_f32; n];
+        for t in 0..12 {
+            encoder
+                .encode_organized(env.scan.ranges_m(), env.range.geometry(), &mut expected)
+                .unwrap();
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&env.frame()[..n]), bits(&expected), "step {t}");
+            if env.step([0, 1, 0, 2][t % 4]).unwrap().done() {
+                break;
+            }
+        }
     }
 }
