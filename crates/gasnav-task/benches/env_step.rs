@@ -19,7 +19,9 @@
 )]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use gasnav_encode::{GuidanceEncoder, OrganizedScanGeometry, RangeImageEncoder};
+use gasnav_encode::{
+    GuidanceEncoder, OrganizedRangeEncoder, OrganizedScanGeometry, RangeImageEncoder,
+};
 use gasnav_expert::{ExpertConfig, GasObservation, RingSample};
 use gasnav_plume::{ConcentrationField, GaussianSourceConfig, IsotropicGaussian, SensorRing};
 use gasnav_reward::{Reward, RewardInput};
@@ -350,12 +352,21 @@ fn cpu_probe(_c: &mut Criterion) {
         let goal = Point2::new(1.0, 0.5);
         report(
             name,
-            "encode E (organised)",
+            "encode E (encode_organized, per-call plan)",
             cpu_us_per_call(0.5, || {
                 let (e, _) = frame.split_at_mut(n);
                 range
                     .encode_organized(black_box(&ranges), &geometry, e)
                     .unwrap();
+            }),
+        );
+        let mut planned = OrganizedRangeEncoder::new(&range, &geometry).unwrap();
+        report(
+            name,
+            "encode E (planned: OrganizedRangeEncoder, what the env runs)",
+            cpu_us_per_call(0.5, || {
+                let (e, _) = frame.split_at_mut(n);
+                planned.encode(black_box(&ranges), e).unwrap();
             }),
         );
         report(

@@ -19,13 +19,112 @@ use crate::error::Result;
 use crate::policy::{Policy, PolicyInput, steer_toward};
 use crate::vfh::{Vfh, VfhConfig, VfhDecision};
 use gasnav_sim::{Action, BodyVelocity, Pose2, RobotModel, integrate_unicycle};
-use nalgebra::{Point2, Vector3};
+use nalgebra::Point2;
 
 /// A chosen direction farther than this from the heading counts as "behind", rad.
 const BEHIND_RAD: f64 = 2.6;
 
 /// Checked poses per second of look-ahead in the swept-footprint check.
 const SWEEP_STEPS_PER_S: f64 = 12.0;
+
+/// Cell size of the grid that buckets the near points for the swept-footprint check, m.
+const GRID_CELL_M: f64 = 0.04;
+
+/// Most grid cells per side (bounds the scratch for very large reaches).
+const GRID_MAX_CELLS: usize = 128;
+
+/// Slack added around a footprint's bounding box before looking up grid cells, m: covers the
+/// rounding difference between the box (from rotated corners) and the exact in-footprint
+/// test, so no point that passes the test is missed.
+const GRID_SLACK_M: f64 = 1e-6;
+
+/// The near points bucketed by a uniform grid over `[-reach, reach]^2` (a counting sort), so a
+/// footprint test visits only the points in the cells its bounding box overlaps. Which points
+/// are tested changes, the test does not: a point outside the box cannot be inside the
+/// footprint, so every sweep answers as if it tested all points.
+#[derive(Debug, Clone, Default)]
+struct PointGrid {
+    origin_m: f64,
+    cells: usize,
+    /// `starts[c]..starts[c + 1]` index `points` of cell `c` (row-major, y then x).
+    starts: Vec<usize>,
+    cursor: Vec<usize>,
+    points: Vec<Point2<f64>>,
+}
+
+impl PointGrid {
+    fn cell_of(&self, v: f64) -> usize {
+        let c = ((v - self.origin_m) / GRID_CELL_M).floor();
+        if c > 0.0 {
+            (c as usize).min(self.cells - 1)
+        } else {
+            0
+        }
+    }
+
+    fn build(&mut self, points: &[Point2<f64>], reach_m: f64) {
+        self.origin_m = -reach_m;
+        self.cells = ((2.0 * reach_m / GRID_CELL_M).ceil() as usize).clamp(1, GRID_MAX_CELLS);
+        let n = self.cells * self.cells;
+        self.starts.clear();
+        self.starts.resize(n + 1, 0);
+        for p in points {
+            let c = self.cell_of(p.y) * self.cells + self.cell_of(p.x);
+            if let Some(count) = self.starts.get_mut(c + 1) {
+                *count += 1;
+            }
+        }
+        for c in 0..n {
+            let before = self.starts.get(c).copied().unwrap_or(0);
+            if let Some(next) = self.starts.get_mut(c + 1) {
+                *next += before;
+            }
+        }
+        self.cursor.clear();
+        self.cursor
+            .extend_from_slice(self.starts.get(..n).unwrap_or(&[]));
+        self.points.clear();
+        self.points.resize(points.len(), Point2::origin());
+        for p in points {
+            let c = self.cell_of(p.y) * self.cells + self.cell_of(p.x);
+            if let Some(at) = self.cursor.get_mut(c) {
+                if let Some(slot) = self.points.get_mut(*at) {
+                    *slot = *p;
+                }
+                *at += 1;
+            }
+        }
+    }
+
+    /// `true` when `hit` holds for a point in a cell overlapping `[x0, x1] x [y0, y1]`.
+    fn any_in(
+        &self,
+        (x0, x1): (f64, f64),
+        (y0, y1): (f64, f64),
+        mut hit: impl FnMut(&Point2<f64>) -> bool,
+    ) -> bool {
+        if self.points.is_empty() {
+            return false;
+        }
+        let (cx0, cx1) = (self.cell_of(x0), self.cell_of(x1));
+        for cy in self.cell_of(y0)..=self.cell_of(y1) {
+            let row = cy * self.cells;
+            let (Some(&from), Some(&to)) =
+                (self.starts.get(row + cx0), self.starts.get(row + cx1 + 1))
+            else {
+                continue;
+            };
+            if self
+                .points
+                .get(from..to)
+                .is_some_and(|ps| ps.iter().any(&mut hit))
+            {
+                return true;
+            }
+        }
+        false
+    }
+}
 
 /// VFH+ navigator following the local goal (the Tradition baseline).
 #[derive(Debug, Clone)]
@@ -35,6 +134,10 @@ pub struct TraditionPolicy {
     align_tolerance_rad: f64,
     last: Option<VfhDecision>,
     near_points: Vec<Point2<f64>>,
+    /// Band points within reach or inside the VFH+ window, `(x, y, x^2 + y^2)`.
+    band_points: Vec<(f64, f64, f64)>,
+    /// `near_points` bucketed for the swept-footprint check.
+    grid: PointGrid,
     /// The turn of the previous decision, kept while turning toward a direction near ±pi (the
     /// sign of such a direction flips from one scan to the next).
     last_turn: Option<Action>,
@@ -51,6 +154,8 @@ impl TraditionPolicy {
             align_tolerance_rad: 0.15,
             last: None,
             near_points: Vec::new(),
+            band_points: Vec::new(),
+            grid: PointGrid::default(),
             last_turn: None,
         })
     }
@@ -61,22 +166,35 @@ impl TraditionPolicy {
         self.last.as_ref()
     }
 
-    /// Collects the band points within reach of the swept footprint, `base_footprint` frame.
-    fn collect_near_points(&mut self, input: &PolicyInput<'_>, reach_m: f64) {
+    /// One pass over the scan: the band points within reach of the swept footprint
+    /// (`near_points`, bucketed into the grid) and those within reach or inside the VFH+
+    /// window (`band_points`, as `(x, y, x^2 + y^2)`), `base_footprint` frame.
+    fn collect_band_points(&mut self, input: &PolicyInput<'_>, reach_m: f64) {
         let c = self.vfh.config();
+        let (band_min_m, band_max_m) = (c.band_min_m, c.band_max_m);
         let t = input.lidar_mount.translation.vector;
         let reach2 = reach_m * reach_m;
+        let keep2 = reach2.max(c.window_radius_m * c.window_radius_m);
         self.near_points.clear();
+        self.band_points.clear();
         for p in input.scan {
             let (x, y, z) = (
                 f64::from(p.x) + t.x,
                 f64::from(p.y) + t.y,
                 f64::from(p.z) + t.z,
             );
-            if z >= c.band_min_m && z <= c.band_max_m && x * x + y * y <= reach2 {
-                self.near_points.push(Point2::new(x, y));
+            if !(z >= band_min_m && z <= band_max_m) {
+                continue;
+            }
+            let d2 = x * x + y * y;
+            if d2 <= keep2 {
+                self.band_points.push((x, y, d2));
+                if d2 <= reach2 {
+                    self.near_points.push(Point2::new(x, y));
+                }
             }
         }
+        self.grid.build(&self.near_points, reach_m);
     }
 
     /// `true` when the footprint grown by `m`, driven from `start` with `wheels` for
@@ -101,16 +219,37 @@ impl TraditionPolicy {
             let t = horizon_s * k as f64 / steps.max(1) as f64;
             let pose = integrate_unicycle(start, vel, t);
             let (s, co) = pose.yaw_rad.sin_cos();
-            for p in &self.near_points {
+            // Bounding box of the grown footprint at this pose (map of the decision).
+            let (mut x_lo, mut x_hi, mut y_lo, mut y_hi) = (
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            );
+            for (cx, cy) in [
+                (f.min_x_m - m, f.min_y_m - m),
+                (f.max_x_m + m, f.min_y_m - m),
+                (f.max_x_m + m, f.max_y_m + m),
+                (f.min_x_m - m, f.max_y_m + m),
+            ] {
+                let (wx, wy) = (pose.x_m + co * cx - s * cy, pose.y_m + s * cx + co * cy);
+                (x_lo, x_hi) = (x_lo.min(wx), x_hi.max(wx));
+                (y_lo, y_hi) = (y_lo.min(wy), y_hi.max(wy));
+            }
+            let inside = |p: &Point2<f64>| {
                 let (dx, dy) = (p.x - pose.x_m, p.y - pose.y_m);
                 let (qx, qy) = (co * dx + s * dy, -s * dx + co * dy);
-                if qx >= f.min_x_m - m
+                qx >= f.min_x_m - m
                     && qx <= f.max_x_m + m
                     && qy >= f.min_y_m - m
                     && qy <= f.max_y_m + m
-                {
-                    return false;
-                }
+            };
+            if self.grid.any_in(
+                (x_lo - GRID_SLACK_M, x_hi + GRID_SLACK_M),
+                (y_lo - GRID_SLACK_M, y_hi + GRID_SLACK_M),
+                inside,
+            ) {
+                return false;
             }
         }
         true
@@ -159,12 +298,19 @@ impl Policy for TraditionPolicy {
     }
 
     fn act(&mut self, input: &PolicyInput<'_>) -> Result<Action> {
-        let mount = input.lidar_mount.translation.vector;
-        let decision = self.vfh.decide(
-            input.scan,
-            Vector3::new(mount.x, mount.y, mount.z),
-            input.goal_bearing_rad(),
-        );
+        // Farthest a footprint point can travel in the look-ahead: its radius plus the arc.
+        let f = &input.robot.footprint;
+        let c = self.vfh.config();
+        let v_max = input.robot.wheel_radius_m * 5.0;
+        let reach = 2.0 * f.circumscribed_radius_m()
+            + v_max * c.safety_horizon_s.max(c.forward_horizon_s)
+            + c.safety_margin_m;
+        // One pass over the scan feeds VFH+ (the band points inside its window: the same
+        // decision as `Vfh::decide` on the whole scan) and the swept-footprint check.
+        self.collect_band_points(input, reach);
+        let decision = self
+            .vfh
+            .decide_from_band(&self.band_points, input.goal_bearing_rad());
         self.last = Some(decision);
         let turn_toward = |d: f64| {
             if d >= 0.0 {
@@ -200,14 +346,6 @@ impl Policy for TraditionPolicy {
         } else {
             Action::TurnLeft
         };
-        // Farthest a footprint point can travel in the look-ahead: its radius plus the arc.
-        let f = &input.robot.footprint;
-        let c = self.vfh.config();
-        let v_max = input.robot.wheel_radius_m * 5.0;
-        let reach = 2.0 * f.circumscribed_radius_m()
-            + v_max * c.safety_horizon_s.max(c.forward_horizon_s)
-            + c.safety_margin_m;
-        self.collect_near_points(input, reach);
         // First with the safety margin, then touching-free only (a robot parked next to a box
         // must still be able to turn away from it).
         let margin0 = self.vfh.config().safety_margin_m;
@@ -287,6 +425,92 @@ mod tests {
         assert_eq!(
             policy.act(&input(&info, &far, &mount, &robot)).unwrap(),
             Action::Forward
+        );
+    }
+
+    /// The swept-footprint check before the grid: every pose against every near point.
+    fn reference_sweep_clear(
+        points: &[Point2<f64>],
+        robot: &RobotModel,
+        start: &Pose2,
+        action: Action,
+        horizon_s: f64,
+        m: f64,
+    ) -> bool {
+        let f = &robot.footprint;
+        let vel = BodyVelocity::from_wheels(robot, action.wheel_speeds());
+        let steps = if action == Action::Stop || horizon_s <= 0.0 {
+            0
+        } else {
+            ((horizon_s * SWEEP_STEPS_PER_S).ceil() as usize).max(1)
+        };
+        for k in 0..=steps {
+            let t = horizon_s * k as f64 / steps.max(1) as f64;
+            let pose = integrate_unicycle(start, vel, t);
+            let (s, co) = pose.yaw_rad.sin_cos();
+            for p in points {
+                let (dx, dy) = (p.x - pose.x_m, p.y - pose.y_m);
+                let (qx, qy) = (co * dx + s * dy, -s * dx + co * dy);
+                if qx >= f.min_x_m - m
+                    && qx <= f.max_x_m + m
+                    && qy >= f.min_y_m - m
+                    && qy <= f.max_y_m + m
+                {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    #[test]
+    fn grid_sweep_answers_like_the_brute_force_sweep() {
+        use rand::{Rng, SeedableRng};
+        let robot = RobotModel::burger().unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        let mut policy = TraditionPolicy::new(VfhConfig::default()).unwrap();
+        let reach = 0.48;
+        let (mut clear, mut blocked) = (0, 0);
+        for case in 0..400 {
+            // A few clusters (walls, box corners) plus scattered points, some right at the
+            // footprint's edges.
+            let n = rng.random_range(0..12);
+            let mut points: Vec<Point2<f64>> = (0..n)
+                .map(|_| {
+                    let r: f64 = rng.random_range(0.15..reach);
+                    let a: f64 = rng.random_range(-3.2..3.2);
+                    Point2::new(r * a.cos(), r * a.sin())
+                })
+                .collect();
+            let f = &robot.footprint;
+            if case % 2 == 0 {
+                points.push(Point2::new(f.max_x_m + 0.03, rng.random_range(-0.1..0.1)));
+                points.push(Point2::new(f.min_x_m - 0.03 - 1e-12, 0.0));
+            }
+            policy.near_points.clone_from(&points);
+            policy.grid.build(&points, reach);
+            let start = if case % 3 == 0 {
+                Pose2::new(0.0, 0.0, 0.0)
+            } else {
+                Pose2::new(
+                    rng.random_range(-0.1..0.1),
+                    rng.random_range(-0.1..0.1),
+                    0.4,
+                )
+            };
+            for action in Action::ALL {
+                for (horizon, m) in [(0.5, 0.03), (3.5, 0.0), (1.0, 0.03), (0.0, 0.0)] {
+                    let fast = policy.sweep_clear(&robot, &start, action, horizon, m);
+                    let slow = reference_sweep_clear(&points, &robot, &start, action, horizon, m);
+                    assert_eq!(fast, slow, "case {case} {action:?} {horizon} {m}");
+                    if slow { clear += 1 } else { blocked += 1 }
+                }
+            }
+        }
+        // Both answers occur often enough for the comparison to mean something.
+        assert!(
+            clear > 500 && blocked > 500,
+            "clear {clear} blocked {blocked}"
         );
     }
 

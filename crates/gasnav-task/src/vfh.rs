@@ -255,9 +255,9 @@ impl Vfh {
         target_rad: f64,
     ) -> VfhDecision {
         let c = &self.config;
-        let bins = c.azimuth_bins;
-        self.min_range_m.fill(f64::INFINITY);
         let window2 = c.window_radius_m * c.window_radius_m;
+        let (band_min_m, band_max_m) = (c.band_min_m, c.band_max_m);
+        self.min_range_m.fill(f64::INFINITY);
         let mut nearest_m = f64::INFINITY;
         for p in points_velodyne {
             let (x, y, z) = (
@@ -268,22 +268,56 @@ impl Vfh {
             if !(x.is_finite() && y.is_finite() && z.is_finite()) {
                 continue;
             }
-            if z < c.band_min_m || z > c.band_max_m {
+            if z < band_min_m || z > band_max_m {
                 continue;
             }
             let d2 = x * x + y * y;
             if d2 >= window2 {
                 continue;
             }
-            let d = d2.sqrt();
-            nearest_m = nearest_m.min(d);
-            let bin = (((y.atan2(x) + PI) / TAU) * bins as f64).floor() as usize % bins;
-            if let Some(slot) = self.min_range_m.get_mut(bin)
-                && d < *slot
-            {
-                *slot = d;
+            self.add_point(x, y, d2, &mut nearest_m);
+        }
+        self.choose(target_rad, nearest_m)
+    }
+
+    /// [`decide`](Self::decide) from points already moved to `base_link` and kept in the
+    /// height band, as `(x, y, x^2 + y^2)` (finite): the same decision as `decide` on the scan
+    /// they came from when they include every band point inside the window (the Tradition
+    /// navigator's one pass over the scan feeds both this and its swept-footprint check).
+    pub(crate) fn decide_from_band(
+        &mut self,
+        band_points: &[(f64, f64, f64)],
+        target_rad: f64,
+    ) -> VfhDecision {
+        let window2 = self.config.window_radius_m * self.config.window_radius_m;
+        self.min_range_m.fill(f64::INFINITY);
+        let mut nearest_m = f64::INFINITY;
+        for &(x, y, d2) in band_points {
+            if d2 < window2 {
+                self.add_point(x, y, d2, &mut nearest_m);
             }
         }
+        self.choose(target_rad, nearest_m)
+    }
+
+    /// Adds one band point inside the window to the per-azimuth minimum range.
+    fn add_point(&mut self, x: f64, y: f64, d2: f64, nearest_m: &mut f64) {
+        let bins = self.config.azimuth_bins;
+        let d = d2.sqrt();
+        *nearest_m = nearest_m.min(d);
+        let bin = (((y.atan2(x) + PI) / TAU) * bins as f64).floor() as usize % bins;
+        if let Some(slot) = self.min_range_m.get_mut(bin)
+            && d < *slot
+        {
+            *slot = d;
+        }
+    }
+
+    /// Histograms from the per-azimuth minimum range, then the direction toward `target_rad`.
+    fn choose(&mut self, target_rad: f64, nearest_m: f64) -> VfhDecision {
+        let c = &self.config;
+        let bins = c.azimuth_bins;
+        let window2 = c.window_radius_m * c.window_radius_m;
         // Primary polar histogram (max of magnitudes over enlarged obstacle bins).
         self.magnitude.fill(0.0);
         let r_rs = c.robot_radius_m + c.safety_distance_m;
@@ -471,6 +505,55 @@ mod tests {
                 .unwrap()
                 .decide(&pts, Vector3::new(0.0, 0.0, 0.0), 0.0);
         assert!(d.ahead_free, "below the band without the mount height");
+    }
+
+    #[test]
+    fn decide_from_band_matches_decide_on_the_scan() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(8);
+        let mount = Vector3::new(-0.03, 0.0, 0.18);
+        let config = VfhConfig::default();
+        let (mut a, mut b) = (
+            Vfh::new(config.clone()).unwrap(),
+            Vfh::new(config.clone()).unwrap(),
+        );
+        for case in 0..200 {
+            let pts: Vec<Point3<f32>> = (0..rng.random_range(0..400))
+                .map(|i| match i % 50 {
+                    0 => Point3::new(f32::NAN, 0.1, 0.0),
+                    1 => Point3::new(0.2, f32::INFINITY, 0.0),
+                    _ => Point3::new(
+                        rng.random_range(-0.6..0.6),
+                        rng.random_range(-0.6..0.6),
+                        rng.random_range(-0.25..0.4),
+                    ),
+                })
+                .collect();
+            let band: Vec<(f64, f64, f64)> = pts
+                .iter()
+                .filter_map(|p| {
+                    let (x, y, z) = (
+                        f64::from(p.x) + mount.x,
+                        f64::from(p.y) + mount.y,
+                        f64::from(p.z) + mount.z,
+                    );
+                    let d2 = x * x + y * y;
+                    (z >= config.band_min_m && z <= config.band_max_m && d2 <= 0.25)
+                        .then_some((x, y, d2))
+                })
+                .collect();
+            let target = rng.random_range(-3.1..3.1);
+            let da = a.decide(&pts, mount, target);
+            let db = b.decide_from_band(&band, target);
+            assert_eq!(da, db, "case {case}");
+            for k in 0..config.sectors {
+                assert_eq!(
+                    a.sector_blocked(k),
+                    b.sector_blocked(k),
+                    "case {case} sector {k}"
+                );
+            }
+        }
     }
 
     #[test]
