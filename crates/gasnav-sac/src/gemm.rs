@@ -381,45 +381,41 @@ mod perf {
         }
     }
 
-    /// Manual timing probe: `cargo test --release -p gasnav-sac --lib gemm_shapes -- --ignored --nocapture`.
+    /// The update's GEMM shapes (as the layers call them), CPU time, one thread:
+    /// `cargo test -p gasnav-sac --lib gemm_shapes -- --ignored --nocapture`.
     #[test]
     #[ignore = "timing probe, not a test"]
     fn gemm_shapes() {
+        // (what, m, k, n, A transposed, B transposed)
         let shapes = [
-            (96, 2880, 512),
-            (512, 96, 2880),
-            (96, 512, 2880),
-            (8640, 288, 32),
-            (32, 8640, 288),
-            (8640, 32, 288),
-            (32, 288, 8640),
-            (288, 32, 8640),
-            (16, 18, 34560),
-            (32, 144, 8640),
+            ("lstm proj x W_ih^T", 96, 2880, 512, false, true),
+            ("lstm dW_ih = dG^T x", 512, 96, 2880, true, false),
+            ("lstm dx = dG W_ih", 96, 512, 2880, false, false),
+            ("conv2 fwd W cols", 32, 288, 8640, false, false),
+            ("conv2 dW = dT cols^T", 32, 8640, 288, false, true),
+            ("conv2 dcols = W^T dT", 288, 32, 8640, true, false),
+            ("conv1 fwd W cols", 32, 144, 8640, false, false),
+            ("conv0 fwd W cols", 16, 18, 34560, false, false),
         ];
-        for &(m, k, n) in &shapes {
+        let cpu = crate::prof::thread_cpu_s;
+        for &(what, m, k, n, ta, tb) in &shapes {
             let a = vec![0.5f32; m * k];
             let b = vec![0.25f32; k * n];
             let mut c = vec![0.0f32; m * n];
-            for (name, oa, ob) in [
-                ("nn", Op::n(&a), Op::n(&b)),
-                ("nt", Op::n(&a), Op::t(&b)),
-                ("tn", Op::t(&a), Op::n(&b)),
-            ] {
-                for threads in [1] {
-                    let t0 = std::time::Instant::now();
-                    let reps = 10;
-                    for _ in 0..reps {
-                        gemm(&mut c, 0, false, oa, ob, m, k, n, threads);
-                    }
-                    let dt = t0.elapsed().as_secs_f64() / f64::from(reps);
-                    eprintln!(
-                        "{m}x{k}x{n} {name} t{threads}: {:.3} ms, {:.1} GFLOP/s",
-                        dt * 1e3,
-                        2.0 * (m * k * n) as f64 / dt / 1e9
-                    );
-                }
+            let oa = if ta { Op::t(&a) } else { Op::n(&a) };
+            let ob = if tb { Op::t(&b) } else { Op::n(&b) };
+            gemm(&mut c, 0, false, oa, ob, m, k, n, 1);
+            let reps = 40;
+            let t0 = cpu();
+            for _ in 0..reps {
+                gemm(&mut c, 0, false, oa, ob, m, k, n, 1);
             }
+            let dt = (cpu() - t0) / f64::from(reps);
+            eprintln!(
+                "| {what} | {m}x{k}x{n} | {:.2} ms | {:.1} GFLOP/s |",
+                dt * 1e3,
+                2.0 * (m * k * n) as f64 / dt / 1e9
+            );
         }
     }
 }

@@ -275,6 +275,13 @@ impl Network {
         self.threads = threads.max(1);
     }
 
+    /// Multiply-adds of the per-frame part (CNN and LSTM input projection) of
+    /// one frame; [`Network::macs_per_sample`] counts it `history` times.
+    #[must_use]
+    pub fn macs_per_frame(&self) -> usize {
+        self.cnn.macs() + 4 * self.lstm.hid * self.lstm.inp
+    }
+
     /// Multiply-adds of one forward pass for one sample.
     #[must_use]
     pub fn macs_per_sample(&self) -> usize {

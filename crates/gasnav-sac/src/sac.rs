@@ -913,9 +913,9 @@ mod perf {
         eprintln!("{:.1} ms/update", t0.elapsed().as_secs_f64() * 50.0);
     }
 
-    /// Per-stage breakdown of one update of the default preset (wall time,
-    /// the minimum per stage over 15 updates, so other processes' load
-    /// inflates it less): `cargo test -p gasnav-sac --lib perf::breakdown --
+    /// Per-stage breakdown of one update of the default preset: each stage's
+    /// wall time and the update's thread CPU time, the minimum of each over
+    /// 15 updates (so other processes' load inflates them less): `cargo test -p gasnav-sac --lib perf::breakdown --
     /// --ignored --nocapture`.
     #[test]
     #[ignore = "timing probe, not a test"]
@@ -945,9 +945,9 @@ mod perf {
                 rb.sample_into(32, &mut rng, &mut scratch).unwrap();
                 sample = sample.min(t0.elapsed().as_secs_f64());
                 crate::prof::record(true);
-                let t0 = std::time::Instant::now();
+                let t0 = crate::prof::thread_cpu_s();
                 agent.update(&b).unwrap();
-                best_total = best_total.min(t0.elapsed().as_secs_f64());
+                best_total = best_total.min(crate::prof::thread_cpu_s() - t0);
                 for (k, v) in crate::prof::totals() {
                     match best.iter_mut().find(|(l, _)| *l == k) {
                         Some(e) => e.1 = e.1.min(v),
@@ -958,21 +958,13 @@ mod perf {
             }
             let listed: f64 = best.iter().map(|(_, v)| v).sum();
             eprintln!(
-                "== {variant:?}: update {:.1} ms (min of 15)",
-                best_total * 1e3
+                "== {variant:?}: update {:.1} ms CPU, timed stages {:.1} ms wall (min of 15 each)",
+                best_total * 1e3,
+                listed * 1e3
             );
             for (k, v) in &best {
-                eprintln!(
-                    "| {k} | {:.2} ms | {:.1} % |",
-                    v * 1e3,
-                    100.0 * v / best_total
-                );
+                eprintln!("| {k} | {:.2} ms | {:.1} % |", v * 1e3, 100.0 * v / listed);
             }
-            eprintln!(
-                "| other (activations, losses, copies) | {:.2} ms | {:.1} % |",
-                (best_total - listed) * 1e3,
-                100.0 * (best_total - listed) / best_total
-            );
             eprintln!(
                 "| replay sample_into(32) (outside update) | {:.2} ms | |",
                 sample * 1e3
