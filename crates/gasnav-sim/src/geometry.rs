@@ -288,10 +288,48 @@ pub(crate) fn in_contact(
 
 /// Whether the robot footprint at `pose` touches or overlaps obstacle `o` (walls ignored).
 pub(crate) fn robot_touches_obstacle(fp: &Footprint, pose: &Pose2, o: &Obstacle) -> bool {
+    // Early out before placing the robot (a sin/cos and a hypot): the footprint lies within
+    // |offset|_1 + hx + hy of the robot origin.
+    let (hx, hy) = fp.half_extents_m();
+    let offset = fp.center_m();
+    if surely_apart(
+        &pose.position(),
+        &o.pose.position(),
+        offset.x.abs() + offset.y.abs() + hx + hy,
+        bounding_radius_upper_m(o),
+    ) {
+        return false;
+    }
     robot_touches(&placed_robot(fp, pose), o)
 }
 
+/// An upper bound of [`Obstacle::bounding_radius_m`] without the `hypot` call (m).
+fn bounding_radius_upper_m(o: &Obstacle) -> f64 {
+    match o.shape {
+        ObstacleShape::Box { half_x_m, half_y_m } => half_x_m + half_y_m,
+        ObstacleShape::Cylinder { radius_m } => radius_m,
+    }
+}
+
+/// `true` when circles of radii at most `ra_upper`, `rb_upper` around `a` and `b` are
+/// certainly apart: one coordinate gap alone exceeds the sum (with a relative margin far above
+/// the rounding of the exact test). Then the exact bounding-circle gap
+/// `|b - a| - r_a - r_b` is positive, so this early out answers exactly as that test would,
+/// without its square root and `hypot` calls.
+fn surely_apart(a: &Point2<f64>, b: &Point2<f64>, ra_upper: f64, rb_upper: f64) -> bool {
+    let reach = (ra_upper + rb_upper) * (1.0 + 1e-9) + 1e-12;
+    (b.x - a.x).abs() > reach || (b.y - a.y).abs() > reach
+}
+
 fn robot_touches(robot: &Placed, o: &Obstacle) -> bool {
+    if surely_apart(
+        &robot.center,
+        &o.pose.position(),
+        robot.radius_m,
+        bounding_radius_upper_m(o),
+    ) {
+        return false;
+    }
     let gap = (o.pose.position() - robot.center).norm() - robot.radius_m - o.bounding_radius_m();
     if gap > 0.0 {
         return false;
@@ -317,6 +355,14 @@ pub(crate) fn obstacle_distance_m(a: &Obstacle, b: &Obstacle) -> f64 {
 
 /// Whether two obstacle footprints touch or overlap.
 pub(crate) fn obstacles_overlap(a: &Obstacle, b: &Obstacle) -> bool {
+    if surely_apart(
+        &a.pose.position(),
+        &b.pose.position(),
+        bounding_radius_upper_m(a),
+        bounding_radius_upper_m(b),
+    ) {
+        return false;
+    }
     let lower = (b.pose.position() - a.pose.position()).norm()
         - a.bounding_radius_m()
         - b.bounding_radius_m();
@@ -575,6 +621,66 @@ mod tests {
         }
         // Recorded in docs/decisions.md: parry 0.31's distance() disagrees with the exact value.
         eprintln!("parry distance max abs error over the sample: {parry_max_err} m");
+    }
+
+    #[test]
+    fn early_outs_answer_like_the_exact_tests() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
+        let fp = Footprint {
+            min_x_m: -0.102,
+            max_x_m: 0.038,
+            min_y_m: -0.089,
+            max_y_m: 0.089,
+            height_m: 0.2,
+        };
+        let draw = |rng: &mut rand_chacha::ChaCha8Rng| {
+            let p = Point2::new(rng.random_range(-0.6..0.6), rng.random_range(-0.6..0.6));
+            if rng.random_bool(0.5) {
+                Obstacle::new_box(
+                    ObstacleKind::WoodenBox,
+                    Pose2::new(p.x, p.y, rng.random_range(-3.1..3.1)),
+                    rng.random_range(0.02..0.5),
+                    rng.random_range(0.02..0.5),
+                    0.3,
+                )
+                .unwrap()
+            } else {
+                Obstacle::new_cylinder(ObstacleKind::OilDrum, p, rng.random_range(0.02..0.3), 0.8)
+                    .unwrap()
+            }
+        };
+        let (mut touching, mut apart) = (0, 0);
+        for _ in 0..4000 {
+            let (a, b) = (draw(&mut rng), draw(&mut rng));
+            // The tests before the early outs.
+            let lower = (b.pose.position() - a.pose.position()).norm()
+                - a.bounding_radius_m()
+                - b.bounding_radius_m();
+            let overlap =
+                lower <= 0.0 && flat_distance(&flat_obstacle(&a), &flat_obstacle(&b)) <= 0.0;
+            assert_eq!(obstacles_overlap(&a, &b), overlap);
+            let pose = Pose2::new(
+                rng.random_range(-0.6..0.6),
+                rng.random_range(-0.6..0.6),
+                rng.random_range(-3.1..3.1),
+            );
+            let robot = placed_robot(&fp, &pose);
+            let gap =
+                (a.pose.position() - robot.center).norm() - robot.radius_m - a.bounding_radius_m();
+            let touches = gap <= 0.0 && {
+                let placed = placed_obstacle(&a);
+                let (pa, pb) = relative_pose(&robot, &placed);
+                query::intersection_test(&pa, robot.prism.shape(), &pb, placed.prism.shape())
+                    .map_or(true, |r| r.intersecting)
+            };
+            assert_eq!(robot_touches_obstacle(&fp, &pose, &a), touches);
+            if touches { touching += 1 } else { apart += 1 }
+        }
+        assert!(
+            touching > 300 && apart > 300,
+            "touching {touching} apart {apart}"
+        );
     }
 
     #[test]
