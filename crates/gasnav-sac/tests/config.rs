@@ -68,3 +68,19 @@ fn validate_names_the_bad_field() {
         matches!(t.validate(), Err(SacError::InvalidConfig { field, .. }) if field == "update_every")
     );
 }
+
+#[test]
+fn configs_written_before_the_shared_encoder_field_still_load() {
+    // A checkpoint's `trainer_config` JSON from before `shared_encoder` existed.
+    let mut json = serde_json::to_value(TrainerConfig::default()).unwrap();
+    let removed = json["sac"]
+        .as_object_mut()
+        .unwrap()
+        .remove("shared_encoder");
+    assert_eq!(removed, Some(serde_json::Value::Bool(false)));
+    let back: TrainerConfig = serde_json::from_value(json).unwrap();
+    assert_eq!(back, TrainerConfig::default());
+    assert!(!back.sac.shared_encoder);
+    let on: SacConfig = toml::from_str("shared_encoder = true").unwrap();
+    assert!(on.shared_encoder);
+}
