@@ -60,7 +60,8 @@ pub struct SacConfig {
     /// critics share one target encoder, Polyak-averaged with them. After
     /// every update the encoder's values are copied into the actor and the
     /// other critic, so each saved network (and [`SacAgent::policy`](crate::SacAgent::policy))
-    /// is a complete network. Checkpoint format unchanged.
+    /// is a complete network. Checkpoint format unchanged. The shared-encoder
+    /// update runs on the caller's thread whatever `threads` says.
     pub shared_encoder: bool,
     /// Worker threads for an update: 1 = everything on the caller's thread;
     /// more run the networks of an update concurrently. Results are

@@ -488,3 +488,55 @@ mod tests {
         assert_eq!(s.output_size(1, 20), None);
     }
 }
+
+#[cfg(test)]
+mod perf {
+    use super::*;
+    use crate::prof::thread_cpu_s;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    /// im2col / col2im CPU time per layer of the reference CNN at 96 frames:
+    /// `cargo test -p gasnav-sac --lib conv::perf -- --ignored --nocapture`.
+    #[test]
+    #[ignore = "timing probe, not a test"]
+    fn im2col_col2im() {
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        let layers = [
+            ("conv0", (2, 16, 180), [3, 3], [1, 0], 16),
+            ("conv1", (16, 6, 60), [2, 2], [1, 1], 32),
+            ("conv2", (32, 3, 30), [1, 1], [1, 1], 32),
+        ];
+        let n = 96;
+        for (name, shape, stride, padding, o) in layers {
+            let spec = ConvSpec {
+                out_channels: o,
+                kernel: [3, 3],
+                stride,
+                padding,
+            };
+            let mut params = Vec::new();
+            let mut l = Conv2d::new(&mut params, "c", shape, &spec, &mut rng).unwrap();
+            let x: Vec<f32> = (0..n * l.in_len()).map(|i| (i % 17) as f32).collect();
+            let mut dx = vec![0.0; x.len()];
+            l.reserve(n);
+            let reps = 30;
+            let t0 = thread_cpu_s();
+            for _ in 0..reps {
+                l.im2col(&x, n);
+            }
+            let t1 = thread_cpu_s();
+            let row_len = n * l.ho * l.wo;
+            for _ in 0..reps {
+                l.col2im(&mut dx, n, row_len);
+            }
+            let t2 = thread_cpu_s();
+            let mb = (l.k() * row_len * 4) as f64 / 1e6;
+            eprintln!(
+                "{name}: cols {mb:.1} MB, im2col {:.3} ms, col2im {:.3} ms",
+                (t1 - t0) * 1e3 / f64::from(reps),
+                (t2 - t1) * 1e3 / f64::from(reps)
+            );
+        }
+    }
+}

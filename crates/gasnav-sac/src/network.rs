@@ -330,7 +330,7 @@ impl Network {
     /// Forward on `obs` and on `next_obs` (both `[batch, T, c, h, w]`) with
     /// the per-frame part (CNN and LSTM input projection) computed once per
     /// distinct frame: where a next observation is its observation shifted by
-    /// one frame (`next[i][..T-1] == obs[i][1..]`, bit for bit, which the
+    /// one frame (`next[i][..T-1] == obs[i][1..]` bit for bit, which the
     /// replay buffer's windows always satisfy, first-frame padding included),
     /// only its newest frame is encoded. Writes the next observations' outputs
     /// into `out_next` and returns those of `obs`; the caches are those of
@@ -381,7 +381,12 @@ impl Network {
                 &obs[i * olen..(i + 1) * olen],
                 &next_obs[i * olen..(i + 1) * olen],
             );
-            let new_from = if n[..olen - fl] == o[fl..] {
+            // Bit equality: the very same frames (and NaN-safe).
+            let shared = n[..olen - fl]
+                .iter()
+                .zip(&o[fl..])
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+            let new_from = if shared {
                 self.next_rows.extend((1..t).map(|k| i * t + k));
                 t - 1
             } else {
