@@ -201,9 +201,9 @@ impl Conv2d {
                                 if sw == 1 {
                                     dst[lo..hi].copy_from_slice(&src[..hi - lo]);
                                 } else {
-                                    for (d, s) in dst[lo..hi].iter_mut().zip(src.iter().step_by(sw))
-                                    {
-                                        *d = *s;
+                                    let src = &src[..(hi - lo - 1) * sw + 1];
+                                    for (i, d) in dst[lo..hi].iter_mut().enumerate() {
+                                        *d = src[i * sw];
                                     }
                                 }
                             }
@@ -244,8 +244,9 @@ impl Conv2d {
                                     *d += s;
                                 }
                             } else {
-                                for (d, s) in dst.iter_mut().step_by(sw).zip(src) {
-                                    *d += s;
+                                let dst = &mut dst[..(src.len() - 1) * sw + 1];
+                                for (i, v) in src.iter().enumerate() {
+                                    dst[i * sw] += v;
                                 }
                             }
                         }
