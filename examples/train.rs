@@ -104,6 +104,9 @@ struct TrainConfig {
     eval_episodes: u32,
     /// First held-out evaluation seed index (keep it away from the tables' 0..5).
     eval_first_seed: u32,
+    /// Keep every evaluated actor as a policy directory `evaluated/<episode>/` (for model
+    /// selection on more held-out episodes than the periodic evaluation runs).
+    keep_evaluated_actors: bool,
     /// Write a checkpoint at least this often, s of wall time.
     checkpoint_every_s: f64,
     /// Stop (checkpointed, resumable) after this much wall time in this process, min (0 = none).
@@ -130,6 +133,7 @@ impl Default for TrainConfig {
             eval_seeds: 2,
             eval_episodes: 25,
             eval_first_seed: 1000,
+            keep_evaluated_actors: false,
             checkpoint_every_s: 120.0,
             time_limit_min: 0.0,
             trainer: TrainerConfig::default(),
@@ -237,6 +241,9 @@ struct Args {
     /// Episodes per held-out seed.
     #[arg(long)]
     eval_episodes: Option<u32>,
+    /// Keep every evaluated actor under `<out>/evaluated/<episode>/`.
+    #[arg(long)]
+    keep_evaluated_actors: bool,
     /// Checkpoint interval, s.
     #[arg(long)]
     checkpoint_every_s: Option<f64>,
@@ -302,6 +309,7 @@ impl Args {
         set!(self.eval_every => c.eval_every_episodes);
         set!(self.eval_seeds => c.eval_seeds);
         set!(self.eval_episodes => c.eval_episodes);
+        c.keep_evaluated_actors |= self.keep_evaluated_actors;
         set!(self.checkpoint_every_s => c.checkpoint_every_s);
         set!(self.time_limit_min => c.time_limit_min);
         if self.network.is_some() {
@@ -873,6 +881,13 @@ fn main() -> Result<()> {
             // Only GFOA-phase (final-task) actors are candidates for the shipped policy.
             let final_phase =
                 phases[trainer.env().phase_of(done.saturating_sub(1))].name != "oracle";
+            if config.keep_evaluated_actors {
+                write_policy_dir(
+                    &out.join("evaluated").join(done.to_string()),
+                    &trainer,
+                    &eval_task,
+                )?;
+            }
             if final_phase && candidate.beats(best.as_ref()) {
                 write_policy_dir(&out.join("best"), &trainer, &eval_task)?;
                 std::fs::write(&best_path, serde_json::to_string_pretty(&candidate)?)?;
