@@ -7,6 +7,8 @@
 //! `floor((atan2(y, x) + pi) / (2 pi / columns))` recovers the column of a point.
 //! A beam with no return within `max_range_m` yields no point.
 
+use std::sync::{Mutex, OnceLock};
+
 use nalgebra::{Isometry3, Point3};
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
@@ -120,8 +122,11 @@ impl LidarConfig {
 
 /// A reusable scan buffer: ranges per beam and the returned points in the `velodyne` frame.
 ///
-/// Create it once per LiDAR configuration; casting into it allocates nothing.
-#[derive(Debug, Clone)]
+/// Create it once per LiDAR configuration; casting into it allocates nothing. The points are
+/// built from the ranges on the first [`points`](Self::points) call after each scan, so a
+/// caller that only reads [`ranges_m`](Self::ranges_m) (a range-image encoder) does not pay
+/// for them.
+#[derive(Debug)]
 pub struct LidarScan {
     config: LidarConfig,
     /// (sin, cos, tan) of each channel's elevation.
@@ -130,10 +135,23 @@ pub struct LidarScan {
     pub(crate) azimuth: Vec<(f64, f64)>,
     /// Range per beam, `[channel][column]` (m); NaN = no return.
     pub(crate) ranges_m: Vec<f32>,
-    /// One slot per beam; the first `points_len` hold the returned points.
-    points: Vec<Point3<f32>>,
-    /// Number of returned points at the front of `points`.
-    points_len: usize,
+    /// The returned points of the latest scan, once built.
+    points: OnceLock<Vec<Point3<f32>>>,
+    /// The point buffer while `points` is empty, kept so rebuilding allocates nothing.
+    spare: Mutex<Vec<Point3<f32>>>,
+}
+
+impl Clone for LidarScan {
+    fn clone(&self) -> Self {
+        Self {
+            config: self.config.clone(),
+            elevation: self.elevation.clone(),
+            azimuth: self.azimuth.clone(),
+            ranges_m: self.ranges_m.clone(),
+            points: self.points.clone(),
+            spare: Mutex::new(Vec::new()),
+        }
+    }
 }
 
 impl LidarScan {
@@ -153,13 +171,16 @@ impl LidarScan {
             .map(|j| config.azimuth_rad(j).sin_cos())
             .collect();
         let n = config.channels * config.columns;
+        let points = OnceLock::new();
+        // A fresh buffer has no returns (every range NaN): no points.
+        let _ = points.set(Vec::with_capacity(n));
         Ok(Self {
             config: config.clone(),
             elevation,
             azimuth,
             ranges_m: vec![f32::NAN; n],
-            points: vec![Point3::origin(); n],
-            points_len: 0,
+            points,
+            spare: Mutex::new(Vec::new()),
         })
     }
 
@@ -171,8 +192,19 @@ impl LidarScan {
 
     /// Returned points in the `velodyne` frame (m), channel-major, NaN-free.
     #[must_use]
+    ///
+    /// Built from the ranges on the first call after each scan (same values as building them
+    /// in the scan: `f64` products `r cos(e) cos(a)`, `r cos(e) sin(a)`, `r sin(e)` rounded
+    /// to `f32`); later calls return the same slice.
     pub fn points(&self) -> &[Point3<f32>] {
-        self.points.get(..self.points_len).unwrap_or(&[])
+        self.points.get_or_init(|| {
+            let mut points = match self.spare.lock() {
+                Ok(mut spare) => std::mem::take(&mut *spare),
+                Err(poisoned) => std::mem::take(&mut *poisoned.into_inner()),
+            };
+            self.build_points(&mut points);
+            points
+        })
     }
 
     /// Range per beam laid out `[channel][column]` (m); NaN where there was no return.
@@ -193,13 +225,13 @@ impl LidarScan {
             .filter(|r| r.is_finite())
     }
 
-    /// Applies range noise and the range limit, then rebuilds [`LidarScan::points`].
-    /// Called by the world after a caster filled the exact ranges.
+    /// Applies range noise and the range limit, and drops the previous scan's points (the next
+    /// [`points`](Self::points) call rebuilds them). Called by the world after a caster filled
+    /// the exact ranges.
     ///
-    /// Noise is drawn first, beam by beam in `[channel][column]` order (one draw per finite
-    /// range, as before the performance pass); then one branch-free pass writes every beam's
-    /// point into its own slot, and only a scan with dropped beams is compacted afterwards
-    /// (in a walled room every beam returns, so that pass is usually skipped).
+    /// Noise is drawn beam by beam in `[channel][column]` order, one draw per finite range (as
+    /// before the performance pass); then beams without a return (non-finite or beyond
+    /// `max_range_m`) become NaN.
     pub(crate) fn finish(&mut self, rng: &mut impl Rng) {
         if let Some(noise) = (self.config.range_noise_std_m > 0.0)
             .then(|| Normal::new(0.0, self.config.range_noise_std_m))
@@ -212,38 +244,49 @@ impl LidarScan {
             }
         }
         let max = self.config.max_range_m as f32;
+        for r in &mut self.ranges_m {
+            let keep = r.is_finite() && *r <= max;
+            *r = if keep { *r } else { f32::NAN };
+        }
+        if let Some(points) = self.points.take() {
+            match self.spare.get_mut() {
+                Ok(spare) => *spare = points,
+                Err(poisoned) => *poisoned.into_inner() = points,
+            }
+        }
+    }
+
+    /// Fills `points` with the returned points of the current ranges: one branch-free pass
+    /// writes every beam's point into its own slot, and only a scan with dropped beams is
+    /// compacted afterwards (in a walled room every beam returns).
+    fn build_points(&self, points: &mut Vec<Point3<f32>>) {
         let m = self.config.columns;
         let n = self.ranges_m.len();
-        if self.points.len() != n {
-            self.points.resize(n, Point3::origin());
-        }
+        points.resize(n, Point3::origin());
         let mut dropped = 0_usize;
-        for ((row, points), &(se, ce, _)) in self
+        for ((row, slots), &(se, ce, _)) in self
             .ranges_m
-            .chunks_exact_mut(m)
-            .zip(self.points.chunks_exact_mut(m))
+            .chunks_exact(m)
+            .zip(points.chunks_exact_mut(m))
             .zip(&self.elevation)
         {
-            for ((r, point), &(sa, ca)) in row.iter_mut().zip(points).zip(&self.azimuth) {
-                let keep = r.is_finite() && *r <= max;
-                *r = if keep { *r } else { f32::NAN };
-                let rr = f64::from(*r);
+            for ((&r, point), &(sa, ca)) in row.iter().zip(slots).zip(&self.azimuth) {
+                let rr = f64::from(r);
                 *point = Point3::new(
                     (rr * ce * ca) as f32,
                     (rr * ce * sa) as f32,
                     (rr * se) as f32,
                 );
-                dropped += usize::from(!keep);
+                dropped += usize::from(r.is_nan());
             }
         }
-        self.points_len = n - dropped;
         if dropped > 0 {
             let mut kept = 0;
             for beam in 0..n {
                 let returned = self.ranges_m.get(beam).is_some_and(|r| !r.is_nan());
                 if returned {
-                    if let Some(&p) = self.points.get(beam)
-                        && let Some(slot) = self.points.get_mut(kept)
+                    if let Some(&p) = points.get(beam)
+                        && let Some(slot) = points.get_mut(kept)
                     {
                         *slot = p;
                     }
@@ -251,6 +294,7 @@ impl LidarScan {
                 }
             }
         }
+        points.truncate(n - dropped);
     }
 }
 

@@ -37,7 +37,7 @@ use gasnav_plume::{
 };
 use gasnav_reward::{Reward, RewardInput};
 use gasnav_sac::{Environment, ObservationSpec, StepOutcome};
-use gasnav_sim::{Action, FastCaster, LidarScan, Pose2, RobotModel, Scene, World};
+use gasnav_sim::{Action, FastCaster, LidarScan, Pose2, RobotModel, Scene, World, scan_with};
 use nalgebra::{Isometry3, Point2, Point3, Vector2};
 use rand_chacha::ChaCha8Rng;
 
@@ -236,7 +236,8 @@ impl GasSearchEnv {
         &self.info
     }
 
-    /// The latest scan's points, `velodyne` frame (empty before the first reset).
+    /// The latest scan's points, `velodyne` frame (empty before the first reset); built from
+    /// the scan's ranges on the first call after each step.
     #[must_use]
     pub fn scan_points(&self) -> &[Point3<f32>] {
         self.scan.points()
@@ -406,9 +407,17 @@ impl GasSearchEnv {
         let Some(episode) = self.episode.as_mut() else {
             return Err(TaskError::NotReset);
         };
-        episode
-            .world
-            .scan(&mut self.caster, &mut self.scan, &mut episode.lidar_rng)?;
+        // Ranges only: the scan's points are built when someone asks for them
+        // (`scan_points`, e.g. a Tradition policy or a recording), not in every step.
+        let world = &episode.world;
+        scan_with(
+            &mut self.caster,
+            world.room(),
+            world.obstacles(),
+            &world.map_from_velodyne(),
+            &mut self.scan,
+            &mut episode.lidar_rng,
+        )?;
         let map_from_robot = episode.world.pose().to_isometry2();
         let n = self.range.image_len();
         let (e, k) = self.frame.split_at_mut(n);
