@@ -3,8 +3,9 @@
 //! `env_step/<preset>`: one `GasSearchEnv::step` (world + plume + sensors + reward + goal
 //! schedule + 16 x 1800 scan + encoding), resets excluded from the timing. The robot alternates
 //! left and right turns so episodes rarely end. `stage/*`: each stage alone on the same
-//! scene: LiDAR scan, E + K encoding (from points, and from the organised ranges the
-//! environment uses), plume (ring + centre read + advance), GFOA proposal,
+//! scene: LiDAR scan (with points, and ranges only as the environment runs it), E + K encoding
+//! (from points, from the organised ranges, and with the precomputed plan the environment
+//! uses), plume (ring + centre read + advance), GFOA proposal,
 //! reward, and the Tradition (VFH+) decision.
 //!
 //! `GASNAV_CPU_PROBE=1` first prints the **CPU time** of a step and of each stage for S_r 4x4/30,
@@ -79,6 +80,19 @@ fn stages(c: &mut Criterion) {
             black_box(world.scan(&mut caster, &mut scan, &mut rng).unwrap().len());
         });
     });
+    group.bench_function("scan_16x1800_ranges_only", |b| {
+        b.iter(|| {
+            gasnav_sim::scan_with(
+                &mut caster,
+                world.room(),
+                world.obstacles(),
+                black_box(&world.map_from_velodyne()),
+                &mut scan,
+                &mut rng,
+            )
+            .unwrap();
+        });
+    });
     let points = world
         .scan(&mut caster, &mut scan, &mut rng)
         .unwrap()
@@ -111,6 +125,14 @@ fn stages(c: &mut Criterion) {
             range
                 .encode_organized(black_box(&ranges), &geometry, e)
                 .unwrap();
+            guidance.encode(&pose, &goal, k).unwrap();
+        });
+    });
+    let mut planned = OrganizedRangeEncoder::new(&range, &geometry).unwrap();
+    group.bench_function("encode_e_planned_and_k", |b| {
+        b.iter(|| {
+            let (e, k) = frame.split_at_mut(n);
+            planned.encode(black_box(&ranges), e).unwrap();
             guidance.encode(&pose, &goal, k).unwrap();
         });
     });
