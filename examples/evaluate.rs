@@ -13,6 +13,7 @@ mod common;
 
 use anyhow::{Context, Result};
 use clap::Parser;
+use gasnav::expert::ExpertConfig;
 use gasnav::task::{
     Evaluation, EvaluationConfig, GuidanceMode, Metrics, PRESETS, Preset, TableMode, evaluate,
     table_ii, table_iii, write_episodes_csv,
@@ -48,6 +49,9 @@ struct Args {
     /// LiDAR azimuth columns override (default 1800).
     #[arg(long)]
     lidar_columns: Option<usize>,
+    /// Lower bound on GFOA's Eq. 1 step, m (default: gasnav-task's 0.3 m; 0 = the paper's step).
+    #[arg(long)]
+    gfoa_min_step_m: Option<f64>,
     /// Checkpoint directory for `sac` (default: the shipped policy).
     #[arg(long)]
     checkpoint: Option<PathBuf>,
@@ -111,6 +115,11 @@ fn main() -> Result<()> {
         }
         if let Some(c) = args.lidar_columns {
             config.lidar.columns = c;
+        }
+        if let (Some(m), ExpertConfig::Gfoa(g)) =
+            (args.gfoa_min_step_m, &mut config.guidance.expert)
+        {
+            g.min_step_m = m;
         }
         let mut row = Vec::new();
         for method in &methods {
