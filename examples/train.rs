@@ -87,6 +87,9 @@ struct TrainConfig {
     dynamic_episodes: u64,
     /// Preset of phase 3.
     dynamic_preset: String,
+    /// Optional phase 4 episodes: back on the training preset with phase 2's guidance, after
+    /// the dynamic phase (0 = none).
+    final_episodes: u64,
     /// Network preset; `None` keeps `trainer.sac.network`.
     network: Option<NetworkPreset>,
     /// LiDAR azimuth columns override (beams per ring; `None` = the task default 1800).
@@ -125,6 +128,7 @@ impl Default for TrainConfig {
             phase2_episodes: 500,
             dynamic_episodes: 0,
             dynamic_preset: "sd-4x4-10".to_owned(),
+            final_episodes: 0,
             network: None,
             lidar_columns: None,
             reward: None,
@@ -172,6 +176,9 @@ struct Args {
     /// Phase 3 (dynamic scene) episodes.
     #[arg(long)]
     dynamic_episodes: Option<u64>,
+    /// Phase 4 episodes (training preset, phase 2's guidance, after the dynamic phase).
+    #[arg(long)]
+    final_episodes: Option<u64>,
     /// Training scene preset.
     #[arg(long)]
     preset: Option<String>,
@@ -304,6 +311,7 @@ impl Args {
         set!(self.phase1_episodes => c.phase1_episodes);
         set!(self.phase2_episodes => c.phase2_episodes);
         set!(self.dynamic_episodes => c.dynamic_episodes);
+        set!(self.final_episodes => c.final_episodes);
         set!(self.preset => c.preset);
         set!(self.run => c.run);
         set!(self.eval_every => c.eval_every_episodes);
@@ -340,7 +348,7 @@ impl Args {
             None => {}
         }
         c.trainer.validate()?;
-        if c.phase1_episodes + c.phase2_episodes + c.dynamic_episodes == 0 {
+        if c.phase1_episodes + c.phase2_episodes + c.dynamic_episodes + c.final_episodes == 0 {
             bail!("no training episodes: every phase has 0 episodes");
         }
         if !(c.checkpoint_every_s.is_finite() && c.checkpoint_every_s > 0.0) {
@@ -381,19 +389,21 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
                 train.clone().with_expert(ExpertConfig::Oracle),
                 c.phase1_episodes,
             ),
-            ("gfoa", train, c.phase2_episodes),
+            ("gfoa", train.clone(), c.phase2_episodes),
             ("dynamic", dynamic, c.dynamic_episodes),
+            ("gfoa-final", train, c.final_episodes),
         ],
         Method::Raw => {
             let raw = train.with_mode(GuidanceMode::RawData);
             vec![
                 ("raw", raw.clone(), c.phase1_episodes),
-                ("raw-2", raw, c.phase2_episodes),
+                ("raw-2", raw.clone(), c.phase2_episodes),
                 (
                     "raw-dynamic",
                     dynamic.with_mode(GuidanceMode::RawData),
                     c.dynamic_episodes,
                 ),
+                ("raw-final", raw, c.final_episodes),
             ]
         }
     };
