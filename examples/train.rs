@@ -99,6 +99,9 @@ struct TrainConfig {
     /// Guidance image K's normalisation distance override, m (`None` = gasnav-encode's
     /// default): K = min(d_r / this, 1).
     guidance_normalisation_m: Option<f64>,
+    /// Range image E's maximum range override, m (`None` = the task default, 12 m): farther
+    /// returns read as this range, and E is divided by it.
+    range_normalisation_m: Option<f64>,
     /// Evaluate the greedy actor every this many training episodes (0 = never).
     eval_every_episodes: u64,
     /// Independent held-out seeds per periodic evaluation (count).
@@ -133,6 +136,7 @@ impl Default for TrainConfig {
             lidar_columns: None,
             reward: None,
             guidance_normalisation_m: None,
+            range_normalisation_m: None,
             eval_every_episodes: 100,
             eval_seeds: 2,
             eval_episodes: 25,
@@ -230,6 +234,9 @@ struct Args {
     /// Guidance image K's normalisation distance, m (K = min(d_r / this, 1)).
     #[arg(long)]
     guidance_normalisation_m: Option<f64>,
+    /// Range image E's maximum range, m (E = min(range, this) / this).
+    #[arg(long)]
+    range_normalisation_m: Option<f64>,
     /// Reward safe distance L_d, m of footprint clearance (paper 0.6 m, centre to centre).
     #[arg(long)]
     safe_distance_m: Option<f64>,
@@ -329,6 +336,9 @@ impl Args {
         if self.guidance_normalisation_m.is_some() {
             c.guidance_normalisation_m = self.guidance_normalisation_m;
         }
+        if self.range_normalisation_m.is_some() {
+            c.range_normalisation_m = self.range_normalisation_m;
+        }
         if self.safe_distance_m.is_some()
             || self.obstacle_gain.is_some()
             || self.guide_gain.is_some()
@@ -377,6 +387,9 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
         }
         if let Some(d) = c.guidance_normalisation_m {
             t.image.guidance.normalisation_distance_m = d;
+        }
+        if let Some(d) = c.range_normalisation_m {
+            t.image.range.max_range_m = d;
         }
         t
     };
