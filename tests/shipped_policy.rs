@@ -1,6 +1,7 @@
 //! The shipped policy in `policies/default/` loads with the public API (gasnav-sac's
 //! `load_actor` through gasnav-task's `SacPolicy`), matches its recorded task's frame shape, and
-//! drives a fixed easy episode (S_r 4x4/10, GFOA guidance) deterministically to the source.
+//! drives a fixed easy episode (S_r 4x4/10, GFOA guidance, the policy's own image settings)
+//! deterministically to the source.
 #![allow(clippy::unwrap_used, reason = "test helpers")]
 
 use gasnav::sac::{ActionSelection, Environment, NetworkConfig, load_actor};
@@ -25,8 +26,17 @@ fn network() -> NetworkConfig {
 const SEED_INDEX: u32 = 0;
 const EPISODE: u32 = 0;
 
+/// The sr-4x4-10 preset seen through the shipped policy's images (its `task.toml` `[image]`).
+fn easy_config() -> TaskConfig {
+    let mut config = preset_config("sr-4x4-10").unwrap();
+    config.image = TaskConfig::from_toml_file(&policy_dir().join("task.toml"))
+        .unwrap()
+        .image;
+    config
+}
+
 fn run_once() -> EpisodeSummary {
-    let config = preset_config("sr-4x4-10").unwrap();
+    let config = easy_config();
     let mut env = GasSearchEnv::new(config).unwrap();
     let mut policy = SacPolicy::load(
         "shipped",
@@ -50,6 +60,7 @@ fn run_once() -> EpisodeSummary {
 fn shipped_task_config_matches_the_presets_frame_shape() {
     let shipped = TaskConfig::from_toml_file(&policy_dir().join("task.toml")).unwrap();
     let shipped_spec = GasSearchEnv::new(shipped).unwrap().spec();
+    // Every preset's frame shape (the policy's image settings only rescale values).
     let preset_spec = GasSearchEnv::new(preset_config("sr-4x4-10").unwrap())
         .unwrap()
         .spec();
