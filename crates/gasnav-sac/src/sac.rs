@@ -543,37 +543,23 @@ impl SacAgent {
         let Critics::Paper { q, v, v_target } = &mut self.critics else {
             return Err(invalid("variant", "critics do not match the variant"));
         };
-        let actor = &mut self.actor;
-        if cfg.shared_encoder {
-            let sc = &mut self.scratch;
-            shared_step(
-                actor,
-                (q, &sc.d_q1, cfg.lr_q),
-                (v, &sc.d_v, cfg.lr_v),
-                (&sc.feat, &sc.d_actor, &mut sc.d_feat, b),
-                &cfg,
-                step,
-            );
-        } else {
-            let sc = &self.scratch;
-            join2(
-                par,
-                || {
-                    backward_and_step(actor, &sc.d_actor, cfg.lr_actor, &cfg, step);
-                },
-                || {
-                    join2(
-                        par,
-                        || {
-                            backward_and_step(q, &sc.d_q1, cfg.lr_q, &cfg, step);
-                        },
-                        || {
-                            backward_and_step(v, &sc.d_v, cfg.lr_v, &cfg, step);
-                        },
-                    );
-                },
-            );
-        }
+        let Scratch {
+            feat,
+            d_actor,
+            d_feat,
+            d_q1,
+            d_v,
+            ..
+        } = &mut self.scratch;
+        step_networks(
+            &mut self.actor,
+            (q, d_q1, cfg.lr_q),
+            (v, d_v, cfg.lr_v),
+            (feat, d_actor, d_feat, b),
+            &cfg,
+            step,
+            par,
+        );
         span("polyak target update", || {
             v_target.soft_update_from(v, cfg.tau)
         })?;
@@ -694,37 +680,23 @@ impl SacAgent {
         else {
             return Err(invalid("variant", "critics do not match the variant"));
         };
-        let actor = &mut self.actor;
-        if cfg.shared_encoder {
-            let sc = &mut self.scratch;
-            shared_step(
-                actor,
-                (q1, &sc.d_q1, cfg.lr_q),
-                (q2, &sc.d_q2, cfg.lr_q),
-                (&sc.feat, &sc.d_actor, &mut sc.d_feat, b),
-                &cfg,
-                step,
-            );
-        } else {
-            let sc = &self.scratch;
-            join2(
-                par,
-                || {
-                    backward_and_step(actor, &sc.d_actor, cfg.lr_actor, &cfg, step);
-                },
-                || {
-                    join2(
-                        par,
-                        || {
-                            backward_and_step(q1, &sc.d_q1, cfg.lr_q, &cfg, step);
-                        },
-                        || {
-                            backward_and_step(q2, &sc.d_q2, cfg.lr_q, &cfg, step);
-                        },
-                    );
-                },
-            );
-        }
+        let Scratch {
+            feat,
+            d_actor,
+            d_feat,
+            d_q1,
+            d_q2,
+            ..
+        } = &mut self.scratch;
+        step_networks(
+            &mut self.actor,
+            (q1, d_q1, cfg.lr_q),
+            (q2, d_q2, cfg.lr_q),
+            (feat, d_actor, d_feat, b),
+            &cfg,
+            step,
+            par,
+        );
         span("polyak target update", || {
             q1_target.soft_update_from(q1, cfg.tau)
         })?;
@@ -766,6 +738,41 @@ fn adam_from(net: &mut Network, from: usize, lr: f32, cfg: &SacConfig, step: u64
     span("adam", || {
         adam_step(params, lr, &cfg.adam, step, cfg.max_grad_norm)
     });
+}
+
+/// One optimiser step of the actor and both critics from their output gradients: three
+/// separate backward passes (two levels of `join2`), or through the shared encoder.
+fn step_networks(
+    actor: &mut Network,
+    (first, d_first, lr_first): (&mut Network, &[f32], f32),
+    (second, d_second, lr_second): (&mut Network, &[f32], f32),
+    (feat, d_actor, d_feat, b): (&[f32], &[f32], &mut Vec<f32>, usize),
+    cfg: &SacConfig,
+    step: u64,
+    par: bool,
+) {
+    if cfg.shared_encoder {
+        shared_step(
+            actor,
+            (first, d_first, lr_first),
+            (second, d_second, lr_second),
+            (feat, d_actor, d_feat, b),
+            cfg,
+            step,
+        );
+    } else {
+        join2(
+            par,
+            || backward_and_step(actor, d_actor, cfg.lr_actor, cfg, step),
+            || {
+                join2(
+                    par,
+                    || backward_and_step(first, d_first, lr_first, cfg, step),
+                    || backward_and_step(second, d_second, lr_second, cfg, step),
+                )
+            },
+        );
+    }
 }
 
 /// The backward half of a shared-encoder update: the actor head on the
