@@ -182,7 +182,7 @@ fn a_goal_already_within_l_g_pays_no_r_goal() {
     assert!(!t.goal_reached);
     assert_eq!(t.guide, 0.0);
     assert_abs_diff_eq!(t.total, -0.01, epsilon = 1e-12);
-    // Moving away and back inside still pays only the dense term (-0.05 m of approach).
+    // Moving while still within L_g pays only the dense term (0.05 m farther away).
     input.pose_after = pose(2.85, 0.0, 0.0);
     let t = r.evaluate(&input).unwrap();
     assert!(!t.goal_reached);
