@@ -308,6 +308,13 @@ impl Network {
     }
 
     pub(crate) fn forward_unchecked(&mut self, obs: &[f32], batch: usize) -> &[f32] {
+        self.cnn_lstm_forward(obs, batch);
+        self.finish_head(batch)
+    }
+
+    /// CNN and LSTM on `obs`: the last hidden states (before the optional ReLU) into
+    /// `self.hidden[..batch * H]`, with the caches for the backward pass.
+    fn cnn_lstm_forward(&mut self, obs: &[f32], batch: usize) {
         let t = self.spec.history;
         let threads = self.threads;
         self.batch = batch;
@@ -324,7 +331,6 @@ impl Network {
             &mut self.hidden,
             threads,
         );
-        self.finish_head(batch)
     }
 
     /// Forward on `obs` and on `next_obs` (both `[batch, T, c, h, w]`) with
@@ -438,22 +444,8 @@ impl Network {
     /// into `self.hidden[..batch * H]`, which it returns; caches for
     /// [`Network::encoder_backward`].
     pub(crate) fn encode_unchecked(&mut self, obs: &[f32], batch: usize) -> &[f32] {
-        let t = self.spec.history;
-        let threads = self.threads;
-        self.batch = batch;
-        self.cnn.forward(&self.params, obs, batch * t, threads);
+        self.cnn_lstm_forward(obs, batch);
         let hd = self.lstm.hid;
-        if self.hidden.len() < batch * hd {
-            self.hidden.resize(batch * hd, 0.0);
-        }
-        self.lstm.forward(
-            &self.params,
-            &self.cnn.out,
-            batch,
-            t,
-            &mut self.hidden,
-            threads,
-        );
         if self.lstm_relu {
             relu_inplace(&mut self.hidden[..batch * hd]);
         }
