@@ -15,22 +15,40 @@ pub(crate) const SPEC: ObservationSpec = ObservationSpec {
 
 /// A batch of 32 from 4 random episodes of 50 steps (the benchmark's).
 pub(crate) fn bench_batch(rng: &mut ChaCha8Rng) -> Batch {
-    let mut rb = ReplayBuffer::new(SPEC, 400).unwrap();
+    random_batch(SPEC, 400, (4, 50, 4), 32, rng)
+}
+
+/// `batch` transitions sampled from a buffer of `capacity` frames filled with `episodes`
+/// episodes of `steps` uniform-random frames, actions below `actions` and rewards in [-1, 1).
+fn random_batch(
+    spec: ObservationSpec,
+    capacity: usize,
+    (episodes, steps, actions): (usize, usize, usize),
+    batch: usize,
+    rng: &mut ChaCha8Rng,
+) -> Batch {
+    let mut rb = ReplayBuffer::new(spec, capacity).unwrap();
     let frame = |rng: &mut ChaCha8Rng| -> Vec<f32> {
-        (0..SPEC.frame_len())
+        (0..spec.frame_len())
             .map(|_| rng.random_range(0.0f32..1.0))
             .collect()
     };
-    for _ in 0..4 {
+    for _ in 0..episodes {
         rb.start_episode(&frame(rng)).unwrap();
-        for t in 0..50 {
-            let a = rng.random_range(0..4);
-            rb.push(a, rng.random_range(-1.0..1.0), t == 49, false, &frame(rng))
-                .unwrap();
+        for t in 0..steps {
+            let a = rng.random_range(0..actions);
+            rb.push(
+                a,
+                rng.random_range(-1.0..1.0),
+                t + 1 == steps,
+                false,
+                &frame(rng),
+            )
+            .unwrap();
         }
     }
     let mut b = Batch::default();
-    rb.sample_into(32, rng, &mut b).unwrap();
+    rb.sample_into(batch, rng, &mut b).unwrap();
     b
 }
 
@@ -60,23 +78,7 @@ pub(crate) fn small_net() -> NetworkConfig {
 
 /// 16 transitions of [`SMALL`] frames from episodes of 5 steps.
 pub(crate) fn small_batch(rng: &mut ChaCha8Rng) -> Batch {
-    let mut rb = ReplayBuffer::new(SMALL, 100).unwrap();
-    let frame = |rng: &mut ChaCha8Rng| -> Vec<f32> {
-        (0..SMALL.frame_len())
-            .map(|_| rng.random_range(0.0f32..1.0))
-            .collect()
-    };
-    for _ in 0..6 {
-        rb.start_episode(&frame(rng)).unwrap();
-        for t in 0..5 {
-            let a = rng.random_range(0..3);
-            rb.push(a, rng.random_range(-1.0..1.0), t == 4, false, &frame(rng))
-                .unwrap();
-        }
-    }
-    let mut b = Batch::default();
-    rb.sample_into(16, rng, &mut b).unwrap();
-    b
+    random_batch(SMALL, 100, (6, 5, 3), 16, rng)
 }
 
 /// Profiling driver: `GASNAV_SAC_PROBE=modern cargo test -p gasnav-sac --lib
