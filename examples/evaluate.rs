@@ -25,7 +25,8 @@ use std::path::PathBuf;
 #[command(about = "Evaluate methods on the paper's presets (Tables II/III)")]
 struct Args {
     /// Comma-separated methods: tradition, greedy, random, sac (the trained integrated policy),
-    /// raw (the trained Raw Data policy, evaluated with raw-concentration input).
+    /// raw (the trained Raw Data policy, evaluated with raw-concentration input); a `+shield`
+    /// suffix (e.g. `sac+shield`) adds the swept-footprint safety shield (not in the paper).
     #[arg(long, default_value = "tradition,random")]
     methods: String,
     /// Comma-separated presets, or `all`.
@@ -125,14 +126,15 @@ fn main() -> Result<()> {
         for method in &methods {
             bar.set_message(format!("{} {method}", preset.name));
             // The Raw Data policy reads raw concentrations instead of the guidance image K.
-            let (cell_config, cell_checkpoint) = match method.as_str() {
+            let base = common::base_method(method);
+            let (cell_config, cell_checkpoint) = match base {
                 "raw" => (
                     config.clone().with_mode(GuidanceMode::RawData),
                     raw_checkpoint.as_deref(),
                 ),
                 _ => (config.clone(), checkpoint.as_deref()),
             };
-            let cell_config = if matches!(method.as_str(), "sac" | "raw") {
+            let cell_config = if matches!(base, "sac" | "raw") {
                 common::with_policy_images(cell_config, cell_checkpoint)?
             } else {
                 cell_config

@@ -5,6 +5,7 @@
 //! cargo run --release --example search                       # shipped policy, else Tradition
 //! cargo run --release --example search -- --method greedy --preset sr-8x8-80 --episodes 3
 //! cargo run --release --example search -- --expert oracle --out out/oracle
+//! cargo run --release --example search -- --method auto+shield  # with the safety shield
 //! ```
 #![allow(clippy::print_stdout, reason = "an example reports on stdout")]
 
@@ -26,7 +27,9 @@ struct Args {
     /// TOML task config (overrides --preset).
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Method: auto (the shipped policy if present, else tradition), tradition, greedy, random, sac.
+    /// Method: auto (the shipped policy if present, else tradition), tradition, greedy, random,
+    /// sac; a `+shield` suffix (e.g. `sac+shield`, `auto+shield`) adds the swept-footprint
+    /// safety shield (not in the paper).
     #[arg(long, default_value = "auto")]
     method: String,
     /// Policy checkpoint directory for `sac` (actor.safetensors + network.json).
@@ -78,20 +81,29 @@ fn main() -> Result<()> {
     if let Some(c) = args.lidar_columns {
         config.lidar.columns = c;
     }
-    let (method, checkpoint) = match args.method.as_str() {
-        "auto" => match common::shipped_policy() {
-            Some(dir) => ("sac".to_owned(), Some(dir)),
-            None => ("tradition".to_owned(), None),
-        },
-        m => (m.to_owned(), args.checkpoint.clone()),
+    let shield = if common::base_method(&args.method) == args.method {
+        ""
+    } else {
+        common::SHIELD_SUFFIX
     };
-    if method == "sac" && args.config.is_none() {
+    let (method, checkpoint) = match common::base_method(&args.method) {
+        "auto" => match common::shipped_policy() {
+            Some(dir) => (format!("sac{shield}"), Some(dir)),
+            None => (format!("tradition{shield}"), None),
+        },
+        "sac" => (
+            args.method.clone(),
+            args.checkpoint.clone().or_else(common::shipped_policy),
+        ),
+        _ => (args.method.clone(), args.checkpoint.clone()),
+    };
+    if common::base_method(&method) == "sac" && args.config.is_none() {
         config = common::with_policy_images(config, checkpoint.as_deref())?;
     }
     let mut policy = common::make_policy(&method, &config, checkpoint.as_deref())?;
     println!(
         "method: {method}{}; preset: {}; guidance: {:?}",
-        if args.method == "auto" {
+        if common::base_method(&args.method) == "auto" {
             if checkpoint.is_some() {
                 " (shipped trained policy)"
             } else {

@@ -7,8 +7,8 @@ use gasnav::record::{self, ConcentrationGrid, Event, EventKind, GasReadings, Ste
 use gasnav::sac::{ActionSelection, Environment, NetworkConfig};
 use gasnav::sim::{ObstacleShape, World};
 use gasnav::task::{
-    EpisodeOutcome, GasSearchEnv, GreedyPolicy, Policy, RandomPolicy, SacPolicy, TaskConfig,
-    TraditionPolicy,
+    EpisodeOutcome, GasSearchEnv, GreedyPolicy, Policy, RandomPolicy, SacPolicy, Shielded,
+    TaskConfig, TraditionPolicy,
 };
 use nalgebra::{Point2, Point3, Vector3};
 use std::path::{Path, PathBuf};
@@ -48,9 +48,33 @@ pub(crate) fn with_policy_images(mut config: TaskConfig, dir: Option<&Path>) -> 
     Ok(config)
 }
 
-/// Builds the policy called `method` (`tradition`, `greedy`, `random`, or `sac`, which loads the
-/// actor from `checkpoint_dir`).
+/// Suffix of a method name that puts gasnav-task's swept-footprint safety shield
+/// ([`Shielded`]) between the policy and the robot, e.g. `sac+shield`.
+pub(crate) const SHIELD_SUFFIX: &str = "+shield";
+
+/// `method` without its [`SHIELD_SUFFIX`].
+pub(crate) fn base_method(method: &str) -> &str {
+    method.strip_suffix(SHIELD_SUFFIX).unwrap_or(method)
+}
+
+/// Builds the policy called `method` (`tradition`, `greedy`, `random`, or `sac` / `raw`, which
+/// load the actor from `checkpoint_dir`), behind the safety shield when the name ends in
+/// [`SHIELD_SUFFIX`].
 pub(crate) fn make_policy(
+    method: &str,
+    config: &TaskConfig,
+    checkpoint_dir: Option<&Path>,
+) -> Result<Box<dyn Policy + Send>> {
+    let base = base_method(method);
+    let policy = make_base_policy(base, config, checkpoint_dir)?;
+    Ok(if base == method {
+        policy
+    } else {
+        Box::new(Shielded::new(policy, &config.vfh)?)
+    })
+}
+
+fn make_base_policy(
     method: &str,
     config: &TaskConfig,
     checkpoint_dir: Option<&Path>,
@@ -75,7 +99,9 @@ pub(crate) fn make_policy(
                 ActionSelection::Greedy,
             )?)
         }
-        other => bail!("unknown method `{other}` (tradition, greedy, random, sac, raw)"),
+        other => bail!(
+            "unknown method `{other}` (tradition, greedy, random, sac, raw; any with `{SHIELD_SUFFIX}`)"
+        ),
     })
 }
 

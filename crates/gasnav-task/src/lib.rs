@@ -11,7 +11,10 @@ mod policy;
 mod preset;
 mod sac_policy;
 pub mod seeds;
+mod shield;
 mod table;
+#[cfg(test)]
+mod test_support;
 mod tradition;
 mod vec_env;
 mod vfh;
@@ -33,6 +36,7 @@ pub use preset::{
 };
 pub use sac_policy::SacPolicy;
 pub use seeds::{evaluation_seed, is_evaluation_seed, training_seed};
+pub use shield::{FootprintGuard, Shielded};
 pub use table::{RowLabel, table_ii, table_iii};
 pub use tradition::TraditionPolicy;
 pub use vec_env::VecEnv;

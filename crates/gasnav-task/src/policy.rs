@@ -74,6 +74,32 @@ pub trait Policy {
     /// # Errors
     /// [`TaskError::Policy`] (or a leaf-crate error) when no action can be computed.
     fn act(&mut self, input: &PolicyInput<'_>) -> Result<Action>;
+
+    /// Every action, most preferred first, for a caller that may veto the first choice (the
+    /// safety shield [`Shielded`](crate::Shielded)). It is this step's decision: call it
+    /// instead of [`Policy::act`], not beside it. The default puts [`Policy::act`]'s choice
+    /// first and the other actions after it in index order.
+    ///
+    /// # Errors
+    /// As [`Policy::act`].
+    fn rank(&mut self, input: &PolicyInput<'_>) -> Result<[Action; Action::COUNT]> {
+        let first = self.act(input)?;
+        Ok(first_then_index_order(first))
+    }
+}
+
+/// `first`, then the other actions in index order.
+#[must_use]
+pub(crate) fn first_then_index_order(first: Action) -> [Action; Action::COUNT] {
+    let mut ranked = [first; Action::COUNT];
+    for (slot, a) in ranked
+        .iter_mut()
+        .skip(1)
+        .zip(Action::ALL.into_iter().filter(|&a| a != first))
+    {
+        *slot = a;
+    }
+    ranked
 }
 
 impl<P: Policy + ?Sized> Policy for Box<P> {
@@ -85,6 +111,9 @@ impl<P: Policy + ?Sized> Policy for Box<P> {
     }
     fn act(&mut self, input: &PolicyInput<'_>) -> Result<Action> {
         (**self).act(input)
+    }
+    fn rank(&mut self, input: &PolicyInput<'_>) -> Result<[Action; Action::COUNT]> {
+        (**self).rank(input)
     }
 }
 
@@ -181,5 +210,22 @@ mod tests {
         assert_eq!(steer_toward(0.5, 0.15), Action::TurnLeft);
         assert_eq!(steer_toward(-0.5, 0.15), Action::TurnRight);
         assert_eq!(steer_toward(std::f64::consts::PI, 0.15), Action::TurnLeft);
+    }
+
+    #[test]
+    fn default_ranking_is_the_choice_then_index_order() {
+        use Action::{Forward, Stop, TurnLeft, TurnRight};
+        assert_eq!(
+            first_then_index_order(TurnRight),
+            [TurnRight, Forward, TurnLeft, Stop]
+        );
+        assert_eq!(
+            first_then_index_order(Forward),
+            [Forward, TurnLeft, TurnRight, Stop]
+        );
+        assert_eq!(
+            first_then_index_order(Stop),
+            [Stop, Forward, TurnLeft, TurnRight]
+        );
     }
 }

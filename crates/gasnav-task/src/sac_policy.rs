@@ -78,6 +78,19 @@ fn choose(probs: &[f32], selection: ActionSelection, rng: &mut ChaCha8Rng) -> us
     }
 }
 
+/// `first`, then the other actions by falling `probs` (lower index first on ties; the sort is
+/// stable and total, so NaN cannot panic it).
+fn by_probability_after(first: Action, probs: &[f32]) -> [Action; Action::COUNT] {
+    let p = |a: Action| probs.get(a.index()).copied().unwrap_or(f32::NEG_INFINITY);
+    let mut rest: Vec<Action> = Action::ALL.into_iter().filter(|&a| a != first).collect();
+    rest.sort_by(|&a, &b| p(b).total_cmp(&p(a)));
+    let mut ranked = [first; Action::COUNT];
+    for (slot, a) in ranked.iter_mut().skip(1).zip(rest) {
+        *slot = a;
+    }
+    ranked
+}
+
 impl Policy for SacPolicy {
     fn name(&self) -> &str {
         &self.name
@@ -88,16 +101,23 @@ impl Policy for SacPolicy {
     }
 
     fn act(&mut self, input: &PolicyInput<'_>) -> Result<Action> {
+        Ok(self.rank(input)?[0])
+    }
+
+    /// The chosen action (argmax or draw, as [`Policy::act`]), then the others by falling
+    /// probability (lower index first on ties).
+    fn rank(&mut self, input: &PolicyInput<'_>) -> Result<[Action; Action::COUNT]> {
         let probs = if input.info.step == 0 {
             self.policy.reset(input.frame)?
         } else {
             self.policy.observe(input.frame)?
         };
         let i = choose(probs, self.selection, &mut self.rng);
-        Action::from_index(i).ok_or_else(|| TaskError::Policy {
+        let first = Action::from_index(i).ok_or_else(|| TaskError::Policy {
             policy: self.name.clone(),
             reason: format!("actor has {} outputs, chose {i}", probs.len()),
-        })
+        })?;
+        Ok(by_probability_after(first, probs))
     }
 }
 
@@ -111,6 +131,25 @@ mod tests {
         assert_eq!(
             choose(&[0.1, 0.4, 0.4, 0.1], ActionSelection::Greedy, &mut rng),
             1
+        );
+    }
+
+    #[test]
+    fn ranking_follows_the_probabilities_after_the_choice() {
+        use Action::{Forward, Stop, TurnLeft, TurnRight};
+        let probs = [0.1, 0.4, 0.4, 0.1];
+        assert_eq!(
+            by_probability_after(TurnLeft, &probs),
+            [TurnLeft, TurnRight, Forward, Stop]
+        );
+        // A sampled action that is not the likeliest comes first all the same.
+        assert_eq!(
+            by_probability_after(Stop, &probs),
+            [Stop, TurnLeft, TurnRight, Forward]
+        );
+        assert_eq!(
+            by_probability_after(Forward, &[0.0, f32::NAN, 0.2, 0.3]),
+            [Forward, TurnLeft, Stop, TurnRight]
         );
     }
 

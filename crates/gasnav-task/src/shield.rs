@@ -1,0 +1,575 @@
+//! A swept-footprint safety check over the LiDAR scan, and [`Shielded`]: any policy with that
+//! check between its choice and the robot (a "safety shield").
+//!
+//! [`FootprintGuard`] answers "does this action keep the robot clear of the scan?": the
+//! footprint (from the robot model, grown by a margin) is moved along the action's unicycle arc
+//! for a look-ahead and tested against the scan's points in the obstacle height band. Turning
+//! pivots about a wheel, so the back of the Burger's footprint sweeps up to ~0.28 m from the axle
+//! centre, which a circular-robot check would miss. `Forward` must also leave a way out: from
+//! where it ends one of the turns must sweep `escape_turn_s` without contact, since the robot
+//! cannot reverse. The Tradition baseline ([`TraditionPolicy`](crate::TraditionPolicy)) and the
+//! shield use the same check, with the swept-footprint fields of [`VfhConfig`].
+//!
+//! [`Shielded`] is not part of the paper: the paper's integrated policy has no safety layer. It
+//! lets a learned policy be compared with and without one (docs/decisions.md): the shield takes
+//! the wrapped policy's ranking of the four actions ([`Policy::rank`]) and executes the first
+//! that is safe with the margin, else the first that is safe without it, else `Stop`.
+
+use crate::error::Result;
+use crate::policy::{Policy, PolicyInput};
+use crate::vfh::VfhConfig;
+use gasnav_sim::{Action, BodyVelocity, Pose2, RobotModel, integrate_unicycle};
+use nalgebra::Point2;
+
+/// Largest wheel speed of the four actions, rad/s (`Forward`'s 5 rad/s per wheel).
+const MAX_WHEEL_SPEED_RAD_S: f64 = 5.0;
+
+/// Checked poses per second of look-ahead in the swept-footprint check.
+const SWEEP_STEPS_PER_S: f64 = 12.0;
+
+/// Cell size of the grid that buckets the near points for the swept-footprint check, m.
+const GRID_CELL_M: f64 = 0.04;
+
+/// Most grid cells per side (bounds the scratch for very large reaches).
+const GRID_MAX_CELLS: usize = 128;
+
+/// Slack added around a footprint's bounding box before looking up grid cells, m: covers the
+/// rounding difference between the box (from rotated corners) and the exact in-footprint
+/// test, so no point that passes the test is missed.
+const GRID_SLACK_M: f64 = 1e-6;
+
+/// The near points bucketed by a uniform grid over `[-reach, reach]^2` (a counting sort), so a
+/// footprint test visits only the points in the cells its bounding box overlaps. Which points
+/// are tested changes, the test does not: a point outside the box cannot be inside the
+/// footprint, so every sweep answers as if it tested all points.
+#[derive(Debug, Clone, Default)]
+struct PointGrid {
+    origin_m: f64,
+    cells: usize,
+    /// `starts[c]..starts[c + 1]` index `points` of cell `c` (row-major, y then x).
+    starts: Vec<usize>,
+    cursor: Vec<usize>,
+    points: Vec<Point2<f64>>,
+}
+
+impl PointGrid {
+    fn cell_of(&self, v: f64) -> usize {
+        let c = ((v - self.origin_m) / GRID_CELL_M).floor();
+        if c > 0.0 {
+            (c as usize).min(self.cells - 1)
+        } else {
+            0
+        }
+    }
+
+    fn build(&mut self, points: &[Point2<f64>], reach_m: f64) {
+        self.origin_m = -reach_m;
+        self.cells = ((2.0 * reach_m / GRID_CELL_M).ceil() as usize).clamp(1, GRID_MAX_CELLS);
+        let n = self.cells * self.cells;
+        self.starts.clear();
+        self.starts.resize(n + 1, 0);
+        for p in points {
+            let c = self.cell_of(p.y) * self.cells + self.cell_of(p.x);
+            if let Some(count) = self.starts.get_mut(c + 1) {
+                *count += 1;
+            }
+        }
+        for c in 0..n {
+            let before = self.starts.get(c).copied().unwrap_or(0);
+            if let Some(next) = self.starts.get_mut(c + 1) {
+                *next += before;
+            }
+        }
+        self.cursor.clear();
+        self.cursor
+            .extend_from_slice(self.starts.get(..n).unwrap_or(&[]));
+        self.points.clear();
+        self.points.resize(points.len(), Point2::origin());
+        for p in points {
+            let c = self.cell_of(p.y) * self.cells + self.cell_of(p.x);
+            if let Some(at) = self.cursor.get_mut(c) {
+                if let Some(slot) = self.points.get_mut(*at) {
+                    *slot = *p;
+                }
+                *at += 1;
+            }
+        }
+    }
+
+    /// `true` when `hit` holds for a point in a cell overlapping `[x0, x1] x [y0, y1]`.
+    fn any_in(
+        &self,
+        (x0, x1): (f64, f64),
+        (y0, y1): (f64, f64),
+        mut hit: impl FnMut(&Point2<f64>) -> bool,
+    ) -> bool {
+        if self.points.is_empty() {
+            return false;
+        }
+        let (cx0, cx1) = (self.cell_of(x0), self.cell_of(x1));
+        for cy in self.cell_of(y0)..=self.cell_of(y1) {
+            let row = cy * self.cells;
+            let (Some(&from), Some(&to)) =
+                (self.starts.get(row + cx0), self.starts.get(row + cx1 + 1))
+            else {
+                continue;
+            };
+            if self
+                .points
+                .get(from..to)
+                .is_some_and(|ps| ps.iter().any(&mut hit))
+            {
+                return true;
+            }
+        }
+        false
+    }
+}
+
+/// The swept-footprint safety check over one scan (see the module docs).
+#[derive(Debug, Clone)]
+pub struct FootprintGuard {
+    config: VfhConfig,
+    /// Band points within reach, `base_footprint` frame (scratch of [`FootprintGuard::observe`]).
+    near_points: Vec<Point2<f64>>,
+    /// The near points bucketed for the sweeps.
+    grid: PointGrid,
+}
+
+impl FootprintGuard {
+    /// A guard with the swept-footprint fields of `config` (`band_min_m`, `band_max_m`,
+    /// `safety_horizon_s`, `safety_margin_m`, `forward_horizon_s`, `escape_turn_s`).
+    ///
+    /// # Errors
+    /// [`TaskError::InvalidConfig`](crate::TaskError::InvalidConfig) for a bad `config`.
+    pub fn new(config: &VfhConfig) -> Result<Self> {
+        config.validate()?;
+        Ok(Self {
+            config: config.clone(),
+            near_points: Vec::new(),
+            grid: PointGrid::default(),
+        })
+    }
+
+    /// Farthest a footprint point of `robot` can travel in the look-ahead, plus the margin, m:
+    /// scan points beyond it cannot make any action unsafe.
+    #[must_use]
+    pub fn reach_m(&self, robot: &RobotModel) -> f64 {
+        let c = &self.config;
+        let v_max = robot.wheel_radius_m * MAX_WHEEL_SPEED_RAD_S;
+        2.0 * robot.footprint.circumscribed_radius_m()
+            + v_max * c.safety_horizon_s.max(c.forward_horizon_s)
+            + c.safety_margin_m
+    }
+
+    /// Takes the scan of `input` (its points in the height band and within reach).
+    pub fn observe(&mut self, input: &PolicyInput<'_>) {
+        let (band_min_m, band_max_m) = (self.config.band_min_m, self.config.band_max_m);
+        let reach_m = self.reach_m(input.robot);
+        let reach2 = reach_m * reach_m;
+        let t = input.lidar_mount.translation.vector;
+        self.near_points.clear();
+        for p in input.scan {
+            let (x, y, z) = (
+                f64::from(p.x) + t.x,
+                f64::from(p.y) + t.y,
+                f64::from(p.z) + t.z,
+            );
+            if z >= band_min_m && z <= band_max_m && x * x + y * y <= reach2 {
+                self.near_points.push(Point2::new(x, y));
+            }
+        }
+        self.grid.build(&self.near_points, reach_m);
+    }
+
+    /// Takes band points already filtered to `reach_m` (`base_footprint` frame), for callers
+    /// that make their own pass over the scan.
+    pub(crate) fn observe_near_points(&mut self, near_points: &[Point2<f64>], reach_m: f64) {
+        self.grid.build(near_points, reach_m);
+    }
+
+    /// The first of `candidates` that is safe with the margin, else the first that is safe
+    /// without it (a robot parked next to a box must still be able to turn away), else `Stop`.
+    #[must_use]
+    pub fn first_safe(&self, candidates: &[Action], robot: &RobotModel) -> Action {
+        for margin in [self.config.safety_margin_m, 0.0] {
+            if let Some(&action) = candidates.iter().find(|&&a| self.is_safe(a, robot, margin)) {
+                return action;
+            }
+        }
+        Action::Stop
+    }
+
+    /// `true` when the footprint grown by `m`, driven from `start` with `wheels` for
+    /// `horizon_s`, stays clear of every near point.
+    fn sweep_clear(
+        &self,
+        robot: &RobotModel,
+        start: &Pose2,
+        action: Action,
+        horizon_s: f64,
+        m: f64,
+    ) -> bool {
+        let f = &robot.footprint;
+        let vel = BodyVelocity::from_wheels(robot, action.wheel_speeds());
+        let steps = if action == Action::Stop || horizon_s <= 0.0 {
+            0
+        } else {
+            // About 0.04 rad (turns) or 7 mm (forward) between checked poses.
+            ((horizon_s * SWEEP_STEPS_PER_S).ceil() as usize).max(1)
+        };
+        for k in 0..=steps {
+            let t = horizon_s * k as f64 / steps.max(1) as f64;
+            let pose = integrate_unicycle(start, vel, t);
+            let (s, co) = pose.yaw_rad.sin_cos();
+            // Bounding box of the grown footprint at this pose (map of the decision).
+            let (mut x_lo, mut x_hi, mut y_lo, mut y_hi) = (
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+                f64::INFINITY,
+                f64::NEG_INFINITY,
+            );
+            for (cx, cy) in [
+                (f.min_x_m - m, f.min_y_m - m),
+                (f.max_x_m + m, f.min_y_m - m),
+                (f.max_x_m + m, f.max_y_m + m),
+                (f.min_x_m - m, f.max_y_m + m),
+            ] {
+                let (wx, wy) = (pose.x_m + co * cx - s * cy, pose.y_m + s * cx + co * cy);
+                (x_lo, x_hi) = (x_lo.min(wx), x_hi.max(wx));
+                (y_lo, y_hi) = (y_lo.min(wy), y_hi.max(wy));
+            }
+            let inside = |p: &Point2<f64>| {
+                let (dx, dy) = (p.x - pose.x_m, p.y - pose.y_m);
+                let (qx, qy) = (co * dx + s * dy, -s * dx + co * dy);
+                qx >= f.min_x_m - m
+                    && qx <= f.max_x_m + m
+                    && qy >= f.min_y_m - m
+                    && qy <= f.max_y_m + m
+            };
+            if self.grid.any_in(
+                (x_lo - GRID_SLACK_M, x_hi + GRID_SLACK_M),
+                (y_lo - GRID_SLACK_M, y_hi + GRID_SLACK_M),
+                inside,
+            ) {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// `true` when `action` keeps the footprint grown by `m` (m) clear of every near point of the
+    /// last observed scan; for
+    /// `Forward` also: from where it ends, one of the turns can still sweep `escape_turn_s`
+    /// without contact (the robot cannot reverse, so it must not drive into a pocket).
+    #[must_use]
+    pub fn is_safe(&self, action: Action, robot: &RobotModel, m: f64) -> bool {
+        let c = &self.config;
+        let start = Pose2::new(0.0, 0.0, 0.0);
+        if action == Action::Stop {
+            return self.sweep_clear(robot, &start, action, 0.0, m);
+        }
+        if action != Action::Forward {
+            // A turn must also be continuable: the same arc for `escape_turn_s` more.
+            return self.sweep_clear(robot, &start, action, c.safety_horizon_s, m)
+                && self.sweep_clear(
+                    robot,
+                    &start,
+                    action,
+                    c.safety_horizon_s + c.escape_turn_s,
+                    0.0,
+                );
+        }
+        if !self.sweep_clear(robot, &start, action, c.forward_horizon_s, m) {
+            return false;
+        }
+        let vel = BodyVelocity::from_wheels(robot, action.wheel_speeds());
+        let end = integrate_unicycle(&start, vel, c.safety_horizon_s);
+        [Action::TurnLeft, Action::TurnRight]
+            .into_iter()
+            .any(|turn| self.sweep_clear(robot, &end, turn, c.escape_turn_s, 0.0))
+    }
+}
+
+/// A policy whose every action passes a [`FootprintGuard`] first (see the module docs).
+#[derive(Debug, Clone)]
+pub struct Shielded<P> {
+    inner: P,
+    guard: FootprintGuard,
+    name: String,
+    overrides: u64,
+    decisions: u64,
+}
+
+impl<P: Policy> Shielded<P> {
+    /// `inner` behind a guard with the swept-footprint fields of `config`; named
+    /// `"<inner>+shield"`.
+    ///
+    /// # Errors
+    /// [`TaskError::InvalidConfig`](crate::TaskError::InvalidConfig) for a bad `config`.
+    pub fn new(inner: P, config: &VfhConfig) -> Result<Self> {
+        let name = format!("{}+shield", inner.name());
+        Ok(Self {
+            inner,
+            guard: FootprintGuard::new(config)?,
+            name,
+            overrides: 0,
+            decisions: 0,
+        })
+    }
+
+    /// The wrapped policy.
+    #[must_use]
+    pub const fn inner(&self) -> &P {
+        &self.inner
+    }
+
+    /// Decisions since construction, and how many of them replaced the policy's first choice.
+    #[must_use]
+    pub const fn overrides(&self) -> (u64, u64) {
+        (self.overrides, self.decisions)
+    }
+}
+
+impl<P: Policy> Policy for Shielded<P> {
+    fn name(&self) -> &str {
+        &self.name
+    }
+
+    fn reset(&mut self, seed: u64) {
+        self.inner.reset(seed);
+    }
+
+    fn act(&mut self, input: &PolicyInput<'_>) -> Result<Action> {
+        let ranked = self.inner.rank(input)?;
+        self.guard.observe(input);
+        let chosen = self.guard.first_safe(&ranked, input.robot);
+        self.decisions += 1;
+        if Some(&chosen) != ranked.first() {
+            self.overrides += 1;
+        }
+        Ok(chosen)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::evaluate::{EvaluationConfig, evaluate};
+    use crate::info::StepInfo;
+    use crate::metrics::EpisodeOutcome;
+    use crate::policy::GreedyPolicy;
+    use crate::preset::preset_config;
+    use crate::test_support::{input, wall};
+    use nalgebra::Point3;
+
+    /// Always asks for `first`, then index order.
+    struct Fixed(Action);
+
+    impl Policy for Fixed {
+        fn name(&self) -> &str {
+            "fixed"
+        }
+        fn reset(&mut self, _seed: u64) {}
+        fn act(&mut self, _input: &PolicyInput<'_>) -> Result<Action> {
+            Ok(self.0)
+        }
+    }
+
+    #[test]
+    fn a_safe_choice_passes_and_an_unsafe_one_is_replaced_by_the_next_safe_preference() {
+        let robot = RobotModel::burger().unwrap();
+        let mount = robot.lidar_mount;
+        let mut info = StepInfo::empty();
+        info.goal = Point2::new(2.0, 0.0);
+        let mut shield = Shielded::new(Fixed(Action::Forward), &VfhConfig::default()).unwrap();
+        assert_eq!(shield.name(), "fixed+shield");
+        assert_eq!(
+            shield.act(&input(&info, &[], &mount, &robot)).unwrap(),
+            Action::Forward
+        );
+        assert_eq!(shield.overrides(), (0, 1));
+        // A wall 0.1 m ahead: forward hits it, and so do the turns (a pivot swings the front
+        // corners forward): nothing moves safely.
+        let near = wall(0.1, &mount);
+        let mut guard = FootprintGuard::new(&VfhConfig::default()).unwrap();
+        guard.observe(&input(&info, &near, &mount, &robot));
+        assert!(!guard.is_safe(Action::Forward, &robot, 0.0));
+        assert_eq!(
+            shield.act(&input(&info, &near, &mount, &robot)).unwrap(),
+            Action::Stop
+        );
+        // A thin post 0.2 m ahead: forward would reach it within the look-ahead, a turn
+        // (the next preference) clears it.
+        let t = mount.translation.vector;
+        let post: Vec<Point3<f32>> = (-3..=3)
+            .flat_map(|i| {
+                [0.1_f32, 0.2]
+                    .map(|z| Point3::new(0.2 - t.x as f32, i as f32 * 0.01, z - t.z as f32))
+            })
+            .collect();
+        guard.observe(&input(&info, &post, &mount, &robot));
+        assert!(!guard.is_safe(Action::Forward, &robot, 0.03));
+        assert!(guard.is_safe(Action::TurnLeft, &robot, 0.03));
+        assert_eq!(
+            shield.act(&input(&info, &post, &mount, &robot)).unwrap(),
+            Action::TurnLeft
+        );
+        assert_eq!(shield.overrides(), (2, 3));
+        // Points above the band (a table top at 0.8 m) do not block.
+        let high: Vec<_> = near
+            .iter()
+            .map(|p| Point3::new(p.x, p.y, p.z + 0.7))
+            .collect();
+        guard.observe(&input(&info, &high, &mount, &robot));
+        assert!(guard.is_safe(Action::Forward, &robot, 0.03));
+    }
+
+    #[test]
+    fn boxed_in_the_shield_stops() {
+        let robot = RobotModel::burger().unwrap();
+        let mount = robot.lidar_mount;
+        let info = StepInfo::empty();
+        // A ring of points 5 mm outside the footprint's corners' circle: every motion hits.
+        let r = robot.footprint.circumscribed_radius_m() as f32 + 0.005;
+        let t = mount.translation.vector;
+        let ring: Vec<Point3<f32>> = (0..720)
+            .map(|k| {
+                let a = k as f32 * std::f32::consts::TAU / 720.0;
+                Point3::new(
+                    r * a.cos() - t.x as f32,
+                    r * a.sin() - t.y as f32,
+                    0.2 - t.z as f32,
+                )
+            })
+            .collect();
+        let mut shield = Shielded::new(Fixed(Action::TurnRight), &VfhConfig::default()).unwrap();
+        let chosen = shield.act(&input(&info, &ring, &mount, &robot)).unwrap();
+        assert_eq!(chosen, Action::Stop);
+    }
+
+    #[test]
+    fn the_shield_turns_collisions_of_a_policy_without_avoidance_into_other_outcomes() {
+        // GreedyPolicy never avoids obstacles; behind the shield it keeps its goal-seeking but
+        // should collide far less on the paper's training scene.
+        let mut config = preset_config("sr-4x4-20").unwrap();
+        config.lidar.columns = 360;
+        let run = EvaluationConfig {
+            seeds: 1,
+            episodes_per_seed: 16,
+            first_seed_index: 7,
+            parallel: false,
+        };
+        let collisions = |shielded: bool| {
+            let vfh = config.vfh.clone();
+            let eval = evaluate(
+                &config,
+                move || -> Result<Box<dyn Policy + Send>> {
+                    Ok(if shielded {
+                        Box::new(Shielded::new(GreedyPolicy::default(), &vfh)?)
+                    } else {
+                        Box::new(GreedyPolicy::default())
+                    })
+                },
+                &run,
+                &|_| {},
+            )
+            .unwrap();
+            eval.episodes
+                .iter()
+                .filter(|e| e.outcome == EpisodeOutcome::Collision)
+                .count()
+        };
+        let (bare, shielded) = (collisions(false), collisions(true));
+        assert!(bare >= 6, "greedy alone collides often: {bare} of 16");
+        assert!(
+            shielded * 4 <= bare,
+            "shielded {shielded} vs bare {bare} collisions of 16"
+        );
+    }
+
+    /// The swept-footprint check before the grid: every pose against every near point.
+    fn reference_sweep_clear(
+        points: &[Point2<f64>],
+        robot: &RobotModel,
+        start: &Pose2,
+        action: Action,
+        horizon_s: f64,
+        m: f64,
+    ) -> bool {
+        let f = &robot.footprint;
+        let vel = BodyVelocity::from_wheels(robot, action.wheel_speeds());
+        let steps = if action == Action::Stop || horizon_s <= 0.0 {
+            0
+        } else {
+            ((horizon_s * SWEEP_STEPS_PER_S).ceil() as usize).max(1)
+        };
+        for k in 0..=steps {
+            let t = horizon_s * k as f64 / steps.max(1) as f64;
+            let pose = integrate_unicycle(start, vel, t);
+            let (s, co) = pose.yaw_rad.sin_cos();
+            for p in points {
+                let (dx, dy) = (p.x - pose.x_m, p.y - pose.y_m);
+                let (qx, qy) = (co * dx + s * dy, -s * dx + co * dy);
+                if qx >= f.min_x_m - m
+                    && qx <= f.max_x_m + m
+                    && qy >= f.min_y_m - m
+                    && qy <= f.max_y_m + m
+                {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    #[test]
+    fn grid_sweep_answers_like_the_brute_force_sweep() {
+        use rand::{Rng, SeedableRng};
+        let robot = RobotModel::burger().unwrap();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+        let mut guard = FootprintGuard::new(&VfhConfig::default()).unwrap();
+        let reach = 0.48;
+        let (mut clear, mut blocked) = (0, 0);
+        for case in 0..400 {
+            // A few clusters (walls, box corners) plus scattered points, some right at the
+            // footprint's edges.
+            let n = rng.random_range(0..12);
+            let mut points: Vec<Point2<f64>> = (0..n)
+                .map(|_| {
+                    let r: f64 = rng.random_range(0.15..reach);
+                    let a: f64 = rng.random_range(-3.2..3.2);
+                    Point2::new(r * a.cos(), r * a.sin())
+                })
+                .collect();
+            let f = &robot.footprint;
+            if case % 2 == 0 {
+                points.push(Point2::new(f.max_x_m + 0.03, rng.random_range(-0.1..0.1)));
+                points.push(Point2::new(f.min_x_m - 0.03 - 1e-12, 0.0));
+            }
+            guard.observe_near_points(&points, reach);
+            let start = if case % 3 == 0 {
+                Pose2::new(0.0, 0.0, 0.0)
+            } else {
+                Pose2::new(
+                    rng.random_range(-0.1..0.1),
+                    rng.random_range(-0.1..0.1),
+                    0.4,
+                )
+            };
+            for action in Action::ALL {
+                for (horizon, m) in [(0.5, 0.03), (3.5, 0.0), (1.0, 0.03), (0.0, 0.0)] {
+                    let fast = guard.sweep_clear(&robot, &start, action, horizon, m);
+                    let slow = reference_sweep_clear(&points, &robot, &start, action, horizon, m);
+                    assert_eq!(fast, slow, "case {case} {action:?} {horizon} {m}");
+                    if slow { clear += 1 } else { blocked += 1 }
+                }
+            }
+        }
+        // Both answers occur often enough for the comparison to mean something.
+        assert!(
+            clear > 500 && blocked > 500,
+            "clear {clear} blocked {blocked}"
+        );
+    }
+}
