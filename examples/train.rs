@@ -36,9 +36,11 @@ use gasnav::sac::{
     ActionSelection, Environment, EpisodeStats, NetworkConfig, ObservationSpec, StepOutcome,
     TrainCallback, Trainer, TrainerConfig, UpdateStats, episode_seed, save_actor,
 };
+use gasnav::sim::Action;
 use gasnav::task::{
-    EpisodeOutcome, EvaluationConfig, GasSearchEnv, GuidanceMode, Preset, SacPolicy, SeedRole,
-    TableMode, TaskConfig, TaskError, evaluate, training_seed,
+    EpisodeOutcome, EvaluationConfig, FootprintGuard, GasSearchEnv, GuidanceMode, Policy,
+    PolicyInput, Preset, SacPolicy, SeedRole, Shielded, TableMode, TaskConfig, TaskError, evaluate,
+    training_seed,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
@@ -102,6 +104,11 @@ struct TrainConfig {
     /// Range image E's maximum range override, m (`None` = the task default, 12 m): farther
     /// returns read as this range, and E is divided by it.
     range_normalisation_m: Option<f64>,
+    /// Train with gasnav-task's safety shield in the loop (not in the paper): an action the
+    /// swept-footprint check rejects is replaced by a safe one, and the agent, which learns
+    /// from its own choice, is charged this much reward for the replacement. The periodic
+    /// evaluations then run the actor behind the shield too. `None` = no shield (the paper).
+    shield_penalty: Option<f64>,
     /// Evaluate the greedy actor every this many training episodes (0 = never).
     eval_every_episodes: u64,
     /// Independent held-out seeds per periodic evaluation (count).
@@ -137,6 +144,7 @@ impl Default for TrainConfig {
             reward: None,
             guidance_normalisation_m: None,
             range_normalisation_m: None,
+            shield_penalty: None,
             eval_every_episodes: 100,
             eval_seeds: 2,
             eval_episodes: 25,
@@ -246,6 +254,10 @@ struct Args {
     /// Reward guide gain beta_g, per m of approach (paper 0.07).
     #[arg(long)]
     guide_gain: Option<f64>,
+    /// Train behind the safety shield, charging this much reward per replaced action (not in
+    /// the paper; the periodic evaluations are shielded too).
+    #[arg(long)]
+    shield_penalty: Option<f64>,
     /// Evaluate every this many episodes (0 = never).
     #[arg(long)]
     eval_every: Option<u64>,
@@ -338,6 +350,9 @@ impl Args {
         }
         if self.range_normalisation_m.is_some() {
             c.range_normalisation_m = self.range_normalisation_m;
+        }
+        if self.shield_penalty.is_some() {
+            c.shield_penalty = self.shield_penalty;
         }
         if self.safe_distance_m.is_some()
             || self.obstacle_gain.is_some()
@@ -437,6 +452,16 @@ struct Finished {
     episode: u64,
     phase: usize,
     outcome: Option<EpisodeOutcome>,
+    /// Actions the safety shield replaced in the episode.
+    interventions: u32,
+}
+
+/// Training with the safety shield in the loop: the guard and the reward charged per
+/// replaced action.
+#[derive(Debug, Clone)]
+struct TrainingShield {
+    guard: FootprintGuard,
+    penalty: f32,
 }
 
 /// The trainer's environment: one [`GasSearchEnv`] per phase, chosen by the episode index.
@@ -454,10 +479,17 @@ struct CurriculumEnv {
     active: usize,
     episode: u64,
     finished: Vec<Finished>,
+    shield: Option<TrainingShield>,
+    interventions: u32,
 }
 
 impl CurriculumEnv {
-    fn new(phases: &[Phase], trainer_seed: u64, run: u64) -> Result<Self> {
+    fn new(
+        phases: &[Phase],
+        trainer_seed: u64,
+        run: u64,
+        shield: Option<TrainingShield>,
+    ) -> Result<Self> {
         let mut envs = Vec::new();
         let mut ends = Vec::new();
         let mut end = 0;
@@ -483,6 +515,8 @@ impl CurriculumEnv {
             active: 0,
             episode: 0,
             finished: Vec::new(),
+            shield,
+            interventions: 0,
         })
     }
 
@@ -523,17 +557,36 @@ impl Environment for CurriculumEnv {
         };
         self.episode = k;
         self.active = self.phase_of(k);
+        self.interventions = 0;
         self.active_env().reset(s)
     }
 
     fn step(&mut self, action: usize) -> Result<StepOutcome, TaskError> {
-        let out = self.active_env().step(action)?;
+        let env = &self.envs[self.active];
+        let (executed, charge) = match (&mut self.shield, Action::from_index(action)) {
+            (Some(shield), Some(wanted)) => {
+                let safe = shield
+                    .guard
+                    .safe_action(&PolicyInput::from_env(env)?, wanted);
+                (
+                    safe.index(),
+                    if safe == wanted { 0.0 } else { shield.penalty },
+                )
+            }
+            _ => (action, 0.0),
+        };
+        if charge > 0.0 {
+            self.interventions += 1;
+        }
+        let mut out = self.active_env().step(executed)?;
+        out.reward -= charge;
         if out.done() {
             let outcome = self.envs[self.active].info().outcome;
             self.finished.push(Finished {
                 episode: self.episode,
                 phase: self.active,
                 outcome,
+                interventions: self.interventions,
             });
         }
         Ok(out)
@@ -580,7 +633,7 @@ impl TrainCallback for Collector {
 }
 
 const METRICS_HEADER: &str = "episode,step,phase,return,length,success,collision,timeout,\
-loss_actor,loss_critic,loss_v,alpha,entropy,mean_q,updates,wall_s";
+loss_actor,loss_critic,loss_v,alpha,entropy,mean_q,updates,wall_s,interventions";
 const EVAL_HEADER: &str = "episode,step,phase,success,collision,nt,return,snr_std,episodes,wall_s";
 
 /// Keeps the header and the rows of `path` whose first cell (the episode) passes `keep`.
@@ -704,7 +757,17 @@ fn main() -> Result<()> {
         .or(phases.last())
         .map(|p| p.task.clone())
         .context("no phase")?;
-    let env = CurriculumEnv::new(&phases, config.trainer.seed, config.run)?;
+    let shield = config
+        .shield_penalty
+        .map(|p| -> Result<TrainingShield> {
+            Ok(TrainingShield {
+                guard: FootprintGuard::new(&eval_task.vfh)?,
+                penalty: p as f32,
+            })
+        })
+        .transpose()?;
+    let shielded_eval = shield.is_some();
+    let env = CurriculumEnv::new(&phases, config.trainer.seed, config.run, shield)?;
     let total = env.total_episodes();
 
     let mut trainer = if args.resume {
@@ -806,7 +869,7 @@ fn main() -> Result<()> {
             let collision = fin.outcome == Some(EpisodeOutcome::Collision);
             writeln!(
                 metrics,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.1}",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{:.1},{}",
                 fin.episode,
                 stats.env_steps,
                 fin.phase,
@@ -823,6 +886,7 @@ fn main() -> Result<()> {
                 f(mean(s.mean_q)),
                 trainer.agent().updates(),
                 wall(),
+                fin.interventions,
             )?;
             recent.push_back((success, collision));
             if recent.len() > 50 {
@@ -853,12 +917,13 @@ fn main() -> Result<()> {
             let actor = trainer.agent().actor().clone();
             let result = evaluate(
                 &eval_task,
-                || {
-                    Ok(SacPolicy::new(
-                        "sac",
-                        actor.clone(),
-                        ActionSelection::Greedy,
-                    ))
+                || -> Result<Box<dyn Policy + Send>, TaskError> {
+                    let policy = SacPolicy::new("sac", actor.clone(), ActionSelection::Greedy);
+                    Ok(if shielded_eval {
+                        Box::new(Shielded::new(policy, &eval_task.vfh)?)
+                    } else {
+                        Box::new(policy)
+                    })
                 },
                 &run,
                 &|_| {},

@@ -6,7 +6,7 @@
 //! scene: LiDAR scan (with points, and ranges only as the environment runs it), E + K encoding
 //! (from points, from the organised ranges, and with the precomputed plan the environment
 //! uses), plume (ring + centre read + advance), GFOA proposal,
-//! reward, and the Tradition (VFH+) decision.
+//! reward, the Tradition (VFH+) decision, and the safety shield over a greedy policy.
 //!
 //! `GASNAV_CPU_PROBE=1` first prints the **CPU time** of a step and of each stage for S_r 4x4/30,
 //! S_r 8x8/120 and S_d 4x4/10 (this thread's run time from `/proc/thread-self/schedstat`, ns
@@ -29,7 +29,8 @@ use gasnav_reward::{Reward, RewardInput};
 use gasnav_sac::Environment;
 use gasnav_sim::{FastCaster, LidarCaster, LidarScan, RobotModel, Scene, World};
 use gasnav_task::{
-    GasSearchEnv, Policy, PolicyInput, TraditionPolicy, evaluation_seed, preset_config,
+    GasSearchEnv, GreedyPolicy, Policy, PolicyInput, Shielded, TraditionPolicy, evaluation_seed,
+    preset_config,
 };
 use nalgebra::{Point2, Point3};
 use rand::SeedableRng;
@@ -187,6 +188,13 @@ fn stages(c: &mut Criterion) {
         b.iter(|| {
             let input = PolicyInput::from_env(&env).unwrap();
             black_box(tradition.act(&input).unwrap());
+        });
+    });
+    let mut shield = Shielded::new(GreedyPolicy::default(), &config.vfh).unwrap();
+    group.bench_function("shield_decision", |b| {
+        b.iter(|| {
+            let input = PolicyInput::from_env(&env).unwrap();
+            black_box(shield.act(&input).unwrap());
         });
     });
     group.finish();
@@ -463,6 +471,15 @@ fn cpu_probe(_c: &mut Criterion) {
             cpu_us_per_call(0.5, || {
                 let input = PolicyInput::from_env(&env).unwrap();
                 black_box(tradition.act(&input).unwrap());
+            }),
+        );
+        let mut shield = Shielded::new(GreedyPolicy::default(), &config.vfh).unwrap();
+        report(
+            name,
+            "safety shield over a greedy policy (scan pass + sweeps; not part of a step)",
+            cpu_us_per_call(0.5, || {
+                let input = PolicyInput::from_env(&env).unwrap();
+                black_box(shield.act(&input).unwrap());
             }),
         );
     }

@@ -182,6 +182,26 @@ impl FootprintGuard {
         self.grid.build(&self.near_points, reach_m);
     }
 
+    /// What to execute instead of `wanted` in the state of `input` (its scan is observed): the
+    /// first of `wanted`, the turn toward the local goal, the other turn and `Forward` that is
+    /// safe with the margin, else without it, else `Stop`. This is the shield for a caller that
+    /// has no ranking of the actions, such as training with the shield in the loop (the agent's
+    /// own choice is what it learns from; the caller may charge it for the replacement).
+    pub fn safe_action(&mut self, input: &PolicyInput<'_>, wanted: Action) -> Action {
+        self.observe(input);
+        let toward = if input.goal_bearing_rad() >= 0.0 {
+            Action::TurnLeft
+        } else {
+            Action::TurnRight
+        };
+        let other = if toward == Action::TurnLeft {
+            Action::TurnRight
+        } else {
+            Action::TurnLeft
+        };
+        self.first_safe(&[wanted, toward, other, Action::Forward], input.robot)
+    }
+
     /// Takes band points already filtered to `reach_m` (`base_footprint` frame), for callers
     /// that make their own pass over the scan.
     pub(crate) fn observe_near_points(&mut self, near_points: &[Point2<f64>], reach_m: f64) {
@@ -423,6 +443,36 @@ mod tests {
             .collect();
         guard.observe(&input(&info, &high, &mount, &robot));
         assert!(guard.is_safe(Action::Forward, &robot, 0.03));
+    }
+
+    #[test]
+    fn safe_action_keeps_a_safe_wish_and_otherwise_turns_toward_the_goal_first() {
+        let robot = RobotModel::burger().unwrap();
+        let mount = robot.lidar_mount;
+        let mut info = StepInfo::empty();
+        let mut guard = FootprintGuard::new(&VfhConfig::default()).unwrap();
+        let t = mount.translation.vector;
+        let post: Vec<Point3<f32>> = (-3..=3)
+            .map(|i| Point3::new(0.2 - t.x as f32, i as f32 * 0.01, 0.15 - t.z as f32))
+            .collect();
+        info.goal = Point2::new(1.0, -1.0);
+        assert_eq!(
+            guard.safe_action(&input(&info, &[], &mount, &robot), Action::Forward),
+            Action::Forward
+        );
+        assert_eq!(
+            guard.safe_action(&input(&info, &post, &mount, &robot), Action::Forward),
+            Action::TurnRight
+        );
+        info.goal = Point2::new(1.0, 1.0);
+        assert_eq!(
+            guard.safe_action(&input(&info, &post, &mount, &robot), Action::Forward),
+            Action::TurnLeft
+        );
+        assert_eq!(
+            guard.safe_action(&input(&info, &post, &mount, &robot), Action::Stop),
+            Action::Stop
+        );
     }
 
     #[test]
