@@ -19,7 +19,7 @@ use crate::error::Result;
 use crate::policy::{Policy, PolicyInput};
 use crate::vfh::VfhConfig;
 use gasnav_sim::{Action, BodyVelocity, Pose2, RobotModel, integrate_unicycle};
-use nalgebra::Point2;
+use nalgebra::{Point2, Point3, Vector3};
 
 /// Largest wheel speed of the four actions, rad/s (`Forward`'s 5 rad/s per wheel).
 const MAX_WHEEL_SPEED_RAD_S: f64 = 5.0;
@@ -126,6 +126,43 @@ impl PointGrid {
     }
 }
 
+/// The poses at which a sweep of `action` from `start` for `horizon_s` is checked: about
+/// 0.04 rad (turns) or 7 mm (forward) apart, both ends included; only `start` for `Stop` or no
+/// look-ahead.
+fn sweep_poses(
+    robot: &RobotModel,
+    start: &Pose2,
+    action: Action,
+    horizon_s: f64,
+) -> impl Iterator<Item = Pose2> {
+    let vel = BodyVelocity::from_wheels(robot, action.wheel_speeds());
+    let steps = if action == Action::Stop || horizon_s <= 0.0 {
+        0
+    } else {
+        ((horizon_s * SWEEP_STEPS_PER_S).ceil() as usize).max(1)
+    };
+    let start = *start;
+    (0..=steps).map(move |k| {
+        let t = horizon_s * k as f64 / steps.max(1) as f64;
+        integrate_unicycle(&start, vel, t)
+    })
+}
+
+/// A scan point (`velodyne` frame) in the `base_footprint` frame of a LiDAR mounted at
+/// `mount_m`, if its height lies in `[band_min_m, band_max_m]`.
+pub(crate) fn band_point(
+    p: &Point3<f32>,
+    mount_m: &Vector3<f64>,
+    (band_min_m, band_max_m): (f64, f64),
+) -> Option<(f64, f64)> {
+    let (x, y, z) = (
+        f64::from(p.x) + mount_m.x,
+        f64::from(p.y) + mount_m.y,
+        f64::from(p.z) + mount_m.z,
+    );
+    (z >= band_min_m && z <= band_max_m).then_some((x, y))
+}
+
 /// The swept-footprint safety check over one scan (see the module docs).
 #[derive(Debug, Clone)]
 pub struct FootprintGuard {
@@ -164,21 +201,19 @@ impl FootprintGuard {
 
     /// Takes the scan of `input` (its points in the height band and within reach).
     pub fn observe(&mut self, input: &PolicyInput<'_>) {
-        let (band_min_m, band_max_m) = (self.config.band_min_m, self.config.band_max_m);
+        let band = (self.config.band_min_m, self.config.band_max_m);
         let reach_m = self.reach_m(input.robot);
         let reach2 = reach_m * reach_m;
         let t = input.lidar_mount.translation.vector;
         self.near_points.clear();
-        for p in input.scan {
-            let (x, y, z) = (
-                f64::from(p.x) + t.x,
-                f64::from(p.y) + t.y,
-                f64::from(p.z) + t.z,
-            );
-            if z >= band_min_m && z <= band_max_m && x * x + y * y <= reach2 {
-                self.near_points.push(Point2::new(x, y));
-            }
-        }
+        self.near_points.extend(
+            input
+                .scan
+                .iter()
+                .filter_map(|p| band_point(p, &t, band))
+                .filter(|(x, y)| x * x + y * y <= reach2)
+                .map(|(x, y)| Point2::new(x, y)),
+        );
         self.grid.build(&self.near_points, reach_m);
     }
 
@@ -231,16 +266,7 @@ impl FootprintGuard {
         m: f64,
     ) -> bool {
         let f = &robot.footprint;
-        let vel = BodyVelocity::from_wheels(robot, action.wheel_speeds());
-        let steps = if action == Action::Stop || horizon_s <= 0.0 {
-            0
-        } else {
-            // About 0.04 rad (turns) or 7 mm (forward) between checked poses.
-            ((horizon_s * SWEEP_STEPS_PER_S).ceil() as usize).max(1)
-        };
-        for k in 0..=steps {
-            let t = horizon_s * k as f64 / steps.max(1) as f64;
-            let pose = integrate_unicycle(start, vel, t);
+        for pose in sweep_poses(robot, start, action, horizon_s) {
             let (s, co) = pose.yaw_rad.sin_cos();
             // Bounding box of the grown footprint at this pose (map of the decision).
             let (mut x_lo, mut x_hi, mut y_lo, mut y_hi) = (
@@ -381,7 +407,6 @@ mod tests {
     use crate::policy::GreedyPolicy;
     use crate::preset::preset_config;
     use crate::test_support::{input, wall};
-    use nalgebra::Point3;
 
     /// Always asks for `first`, then index order.
     struct Fixed(Action);
@@ -538,7 +563,8 @@ mod tests {
         );
     }
 
-    /// The swept-footprint check before the grid: every pose against every near point.
+    /// The swept-footprint check before the grid: every pose against every near point (the
+    /// poses are the same; the grid is what is under test).
     fn reference_sweep_clear(
         points: &[Point2<f64>],
         robot: &RobotModel,
@@ -548,15 +574,7 @@ mod tests {
         m: f64,
     ) -> bool {
         let f = &robot.footprint;
-        let vel = BodyVelocity::from_wheels(robot, action.wheel_speeds());
-        let steps = if action == Action::Stop || horizon_s <= 0.0 {
-            0
-        } else {
-            ((horizon_s * SWEEP_STEPS_PER_S).ceil() as usize).max(1)
-        };
-        for k in 0..=steps {
-            let t = horizon_s * k as f64 / steps.max(1) as f64;
-            let pose = integrate_unicycle(start, vel, t);
+        for pose in sweep_poses(robot, start, action, horizon_s) {
             let (s, co) = pose.yaw_rad.sin_cos();
             for p in points {
                 let (dx, dy) = (p.x - pose.x_m, p.y - pose.y_m);

@@ -15,7 +15,7 @@
 
 use crate::error::Result;
 use crate::policy::{Policy, PolicyInput, steer_toward};
-use crate::shield::FootprintGuard;
+use crate::shield::{FootprintGuard, band_point};
 use crate::vfh::{Vfh, VfhConfig, VfhDecision};
 use gasnav_sim::Action;
 use nalgebra::Point2;
@@ -68,21 +68,13 @@ impl TraditionPolicy {
     /// window (`band_points`, as `(x, y, x^2 + y^2)`), `base_footprint` frame.
     fn collect_band_points(&mut self, input: &PolicyInput<'_>, reach_m: f64) {
         let c = self.vfh.config();
-        let (band_min_m, band_max_m) = (c.band_min_m, c.band_max_m);
+        let band = (c.band_min_m, c.band_max_m);
         let t = input.lidar_mount.translation.vector;
         let reach2 = reach_m * reach_m;
         let keep2 = reach2.max(c.window_radius_m * c.window_radius_m);
         self.near_points.clear();
         self.band_points.clear();
-        for p in input.scan {
-            let (x, y, z) = (
-                f64::from(p.x) + t.x,
-                f64::from(p.y) + t.y,
-                f64::from(p.z) + t.z,
-            );
-            if !(z >= band_min_m && z <= band_max_m) {
-                continue;
-            }
+        for (x, y) in input.scan.iter().filter_map(|p| band_point(p, &t, band)) {
             let d2 = x * x + y * y;
             if d2 <= keep2 {
                 self.band_points.push((x, y, d2));
