@@ -13,7 +13,8 @@
 //! [`Shielded`] is not part of the paper: the paper's integrated policy has no safety layer. It
 //! lets a learned policy be compared with and without one (docs/decisions.md): the shield takes
 //! the wrapped policy's ranking of the four actions ([`Policy::rank`]) and executes the first
-//! that is safe with the margin, else the first that is safe without it, else `Stop`.
+//! that is safe with the margin, else the first that is safe without it, else `Stop`. `Stop`
+//! is tried only when the policy itself chose it.
 
 use crate::error::Result;
 use crate::policy::{Policy, PolicyInput};
@@ -389,13 +390,26 @@ impl<P: Policy> Policy for Shielded<P> {
     fn act(&mut self, input: &PolicyInput<'_>) -> Result<Action> {
         let ranked = self.inner.rank(input)?;
         self.guard.observe(input);
-        let chosen = self.guard.first_safe(&ranked, input.robot);
+        let chosen = self.guard.first_safe(&fallback_order(ranked), input.robot);
         self.decisions += 1;
-        if Some(&chosen) != ranked.first() {
-            self.overrides += 1;
-        }
+        self.overrides += u64::from(chosen != ranked[0]);
         Ok(chosen)
     }
+}
+
+/// The order in which the shield tries actions, given the policy's `ranked` actions: the
+/// policy's choice, then, unless that choice was `Stop`, its other *moving* actions in its
+/// order. `Stop` is not a fallback (it stays [`FootprintGuard::first_safe`]'s answer when nothing
+/// moving is safe): a stopped robot sees the same scan next step, its policy asks for the same
+/// vetoed action, and the robot stays parked until the episode times out (docs/decisions.md has
+/// the measurement).
+fn fallback_order(ranked: [Action; Action::COUNT]) -> Vec<Action> {
+    if ranked[0] == Action::Stop {
+        return ranked.to_vec();
+    }
+    let mut order = vec![ranked[0]];
+    order.extend(ranked.iter().skip(1).filter(|&&a| a != Action::Stop));
+    order
 }
 
 #[cfg(test)]
@@ -497,6 +511,23 @@ mod tests {
         assert_eq!(
             guard.safe_action(&input(&info, &post, &mount, &robot), Action::Stop),
             Action::Stop
+        );
+    }
+
+    #[test]
+    fn stop_is_never_a_fallback_for_a_moving_choice() {
+        use Action::{Forward, Stop, TurnLeft, TurnRight};
+        assert_eq!(
+            fallback_order([Forward, Stop, TurnLeft, TurnRight]),
+            [Forward, TurnLeft, TurnRight]
+        );
+        assert_eq!(
+            fallback_order([TurnRight, TurnLeft, Forward, Stop]),
+            [TurnRight, TurnLeft, Forward]
+        );
+        assert_eq!(
+            fallback_order([Stop, Forward, TurnLeft, TurnRight]),
+            [Stop, Forward, TurnLeft, TurnRight]
         );
     }
 
