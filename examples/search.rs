@@ -2,10 +2,10 @@
 //! outcome, writes an MCAP recording (Foxglove) and a PNG of the run.
 //!
 //! ```sh
-//! cargo run --release --example search                       # shipped policy, else Tradition
+//! cargo run --release --example search                       # shipped policy + shield, else Tradition
 //! cargo run --release --example search -- --method greedy --preset sr-8x8-80 --episodes 3
 //! cargo run --release --example search -- --expert oracle --out out/oracle
-//! cargo run --release --example search -- --method auto+shield  # with the safety shield
+//! cargo run --release --example search -- --method sac        # the shipped policy alone (paper)
 //! ```
 #![allow(clippy::print_stdout, reason = "an example reports on stdout")]
 
@@ -27,9 +27,10 @@ struct Args {
     /// TOML task config (overrides --preset).
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Method: auto (the shipped policy if present, else tradition), tradition, greedy, random,
-    /// sac; a `+shield` suffix (e.g. `sac+shield`, `auto+shield`) adds the swept-footprint
-    /// safety shield (not in the paper).
+    /// Method: auto (the shipped policy behind the safety shield if a policy is shipped, else
+    /// tradition), tradition, greedy, random, sac (the policy alone, as in the paper); a
+    /// `+shield` suffix (e.g. `sac+shield`, `greedy+shield`) adds the swept-footprint safety
+    /// shield (not in the paper).
     #[arg(long, default_value = "auto")]
     method: String,
     /// Policy checkpoint directory for `sac` (actor.safetensors + network.json).
@@ -81,15 +82,12 @@ fn main() -> Result<()> {
     if let Some(c) = args.lidar_columns {
         config.lidar.columns = c;
     }
-    let shield = if common::base_method(&args.method) == args.method {
-        ""
-    } else {
-        common::SHIELD_SUFFIX
-    };
     let (method, checkpoint) = match common::base_method(&args.method) {
+        // The shipped policy behind the safety shield: the shield ends the policy's collisions
+        // and raises its success rate in every Table III row (docs/results.md).
         "auto" => match common::shipped_policy() {
-            Some(dir) => (format!("sac{shield}"), Some(dir)),
-            None => (format!("tradition{shield}"), None),
+            Some(dir) => (format!("sac{}", common::SHIELD_SUFFIX), Some(dir)),
+            None => ("tradition".to_owned(), None),
         },
         "sac" => (
             args.method.clone(),
@@ -105,7 +103,7 @@ fn main() -> Result<()> {
         "method: {method}{}; preset: {}; guidance: {:?}",
         if common::base_method(&args.method) == "auto" {
             if checkpoint.is_some() {
-                " (shipped trained policy)"
+                " (shipped trained policy behind the safety shield; `--method sac` for the policy alone)"
             } else {
                 " (no trained policy shipped yet: Tradition = GFOA waypoints + VFH+)"
             }
