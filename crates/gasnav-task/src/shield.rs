@@ -256,8 +256,8 @@ impl FootprintGuard {
         Action::Stop
     }
 
-    /// `true` when the footprint grown by `m`, driven from `start` with `wheels` for
-    /// `horizon_s`, stays clear of every near point.
+    /// `true` when the footprint grown by `m`, driven by `action` from `start` for `horizon_s`,
+    /// stays clear of every near point.
     fn sweep_clear(
         &self,
         robot: &RobotModel,
@@ -306,9 +306,9 @@ impl FootprintGuard {
     }
 
     /// `true` when `action` keeps the footprint grown by `m` (m) clear of every near point of the
-    /// last observed scan; for
-    /// `Forward` also: from where it ends, one of the turns can still sweep `escape_turn_s`
-    /// without contact (the robot cannot reverse, so it must not drive into a pocket).
+    /// last observed scan for its look-ahead. A turn must also stay clear for `escape_turn_s`
+    /// more; `Forward` must leave one turn that can sweep `escape_turn_s` without contact from
+    /// where it ends (the robot cannot reverse, so it must not drive into a pocket).
     #[must_use]
     pub fn is_safe(&self, action: Action, robot: &RobotModel, m: f64) -> bool {
         let c = &self.config;
