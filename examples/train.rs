@@ -109,6 +109,9 @@ struct TrainConfig {
     /// from its own choice, is charged this much reward for the replacement. The periodic
     /// evaluations then run the actor behind the shield too. `None` = no shield (the paper).
     shield_penalty: Option<f64>,
+    /// Reward for reaching the source, added to that step in every phase (gasnav-task's
+    /// `EpisodeConfig::success_reward`; not in the paper). `None` = 0, the paper.
+    success_reward: Option<f64>,
     /// Evaluate the greedy actor every this many training episodes (0 = never).
     eval_every_episodes: u64,
     /// Independent held-out seeds per periodic evaluation (count).
@@ -145,6 +148,7 @@ impl Default for TrainConfig {
             guidance_normalisation_m: None,
             range_normalisation_m: None,
             shield_penalty: None,
+            success_reward: None,
             eval_every_episodes: 100,
             eval_seeds: 2,
             eval_episodes: 25,
@@ -258,6 +262,9 @@ struct Args {
     /// the paper; the periodic evaluations are shielded too).
     #[arg(long)]
     shield_penalty: Option<f64>,
+    /// Reward for reaching the source, in every phase (not in the paper; default 0).
+    #[arg(long)]
+    success_reward: Option<f64>,
     /// Evaluate every this many episodes (0 = never).
     #[arg(long)]
     eval_every: Option<u64>,
@@ -354,6 +361,9 @@ impl Args {
         if self.shield_penalty.is_some() {
             c.shield_penalty = self.shield_penalty;
         }
+        if self.success_reward.is_some() {
+            c.success_reward = self.success_reward;
+        }
         if self.safe_distance_m.is_some()
             || self.obstacle_gain.is_some()
             || self.guide_gain.is_some()
@@ -405,6 +415,9 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
         }
         if let Some(d) = c.range_normalisation_m {
             t.image.range.max_range_m = d;
+        }
+        if let Some(r) = c.success_reward {
+            t.episode.success_reward = r;
         }
         t
     };

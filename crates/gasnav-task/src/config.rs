@@ -165,6 +165,10 @@ pub struct EpisodeConfig {
     pub max_steps: u32,
     /// Success when the robot centre is within this distance of the source, m (L_g = 0.2).
     pub success_radius_m: f64,
+    /// Reward added to the step that reaches the source (not in the paper, whose Eq. 9–12 pay
+    /// nothing for it beyond r_goal of a local goal there; 0 = the paper). A training knob: SNR,
+    /// CR and NT do not depend on it.
+    pub success_reward: f64,
 }
 
 impl Default for EpisodeConfig {
@@ -172,6 +176,7 @@ impl Default for EpisodeConfig {
         Self {
             max_steps: 200,
             success_radius_m: 0.2,
+            success_reward: 0.0,
         }
     }
 }
@@ -346,6 +351,9 @@ impl TaskConfig {
                 "episode.success_radius_m",
                 "must be finite and positive",
             ));
+        }
+        if !self.episode.success_reward.is_finite() {
+            return Err(invalid("episode.success_reward", "must be finite"));
         }
         self.vfh.validate()?;
         Ok(())

@@ -533,7 +533,6 @@ impl GasSearchEnv {
             clearance_m: self.info.clearance_m,
             collided: report.collided,
         })?;
-        self.info.reward = Some(terms);
         let outcome = if report.collided {
             Some(EpisodeOutcome::Collision)
         } else if self.info.distance_to_source_m < self.config.episode.success_radius_m {
@@ -543,6 +542,13 @@ impl GasSearchEnv {
         } else {
             None
         };
+        let bonus = self.config.episode.success_reward;
+        let mut terms = terms;
+        // Skipped when 0 so the paper's configuration keeps its exact bits (-0.0 + 0.0 = +0.0).
+        if outcome == Some(EpisodeOutcome::Success) && bonus != 0.0 {
+            terms.total += bonus;
+        }
+        self.info.reward = Some(terms);
         self.info.outcome = outcome;
         let steps_on_goal;
         {

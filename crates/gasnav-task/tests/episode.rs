@@ -44,6 +44,36 @@ fn oracle_and_tradition_succeed_in_an_empty_room() {
 }
 
 #[test]
+fn success_reward_is_added_to_the_step_that_reaches_the_source_only() {
+    let rewards = |bonus: f64| {
+        let mut config = empty_room_oracle();
+        config.episode.success_reward = bonus;
+        let mut env = GasSearchEnv::new(config).unwrap();
+        let mut policy = TraditionPolicy::new(VfhConfig::default()).unwrap();
+        env.reset(2).unwrap();
+        policy.reset(2);
+        let mut out = Vec::new();
+        while env.is_running() {
+            let action = policy.act(&PolicyInput::from_env(&env).unwrap()).unwrap();
+            out.push(env.step(action.index()).unwrap().reward);
+        }
+        assert_eq!(env.info().outcome, Some(EpisodeOutcome::Success));
+        out
+    };
+    let (plain, paid) = (rewards(0.0), rewards(7.0));
+    assert_eq!(plain.len(), paid.len());
+    let (last_plain, last_paid) = (plain[plain.len() - 1], paid[paid.len() - 1]);
+    assert_eq!(plain[..plain.len() - 1], paid[..paid.len() - 1]);
+    assert!(
+        (last_paid - last_plain - 7.0).abs() < 1e-5,
+        "{last_plain} {last_paid}"
+    );
+    let mut bad = empty_room_oracle();
+    bad.episode.success_reward = f64::NAN;
+    assert!(GasSearchEnv::new(bad).is_err());
+}
+
+#[test]
 fn driving_into_a_wall_collides_with_r_collision() {
     let config = empty_room_oracle();
     let r_collision = config.reward.collision_reward;
