@@ -346,24 +346,12 @@ impl Args {
         c.keep_evaluated_actors |= self.keep_evaluated_actors;
         set!(self.checkpoint_every_s => c.checkpoint_every_s);
         set!(self.time_limit_min => c.time_limit_min);
-        if self.network.is_some() {
-            c.network = self.network;
-        }
-        if self.lidar_columns.is_some() {
-            c.lidar_columns = self.lidar_columns;
-        }
-        if self.guidance_normalisation_m.is_some() {
-            c.guidance_normalisation_m = self.guidance_normalisation_m;
-        }
-        if self.range_normalisation_m.is_some() {
-            c.range_normalisation_m = self.range_normalisation_m;
-        }
-        if self.shield_penalty.is_some() {
-            c.shield_penalty = self.shield_penalty;
-        }
-        if self.success_reward.is_some() {
-            c.success_reward = self.success_reward;
-        }
+        c.network = self.network.or(c.network);
+        c.lidar_columns = self.lidar_columns.or(c.lidar_columns);
+        c.guidance_normalisation_m = self.guidance_normalisation_m.or(c.guidance_normalisation_m);
+        c.range_normalisation_m = self.range_normalisation_m.or(c.range_normalisation_m);
+        c.shield_penalty = self.shield_penalty.or(c.shield_penalty);
+        c.success_reward = self.success_reward.or(c.success_reward);
         if self.safe_distance_m.is_some()
             || self.obstacle_gain.is_some()
             || self.guide_gain.is_some()

@@ -5,7 +5,7 @@
 //! history, as the replay buffer does) and recomputes the short LSTM over them.
 
 use crate::error::{Result, TaskError};
-use crate::policy::{Policy, PolicyInput};
+use crate::policy::{Policy, PolicyInput, first_then_index_order};
 use gasnav_sac::{ActionSelection, Network, NetworkConfig, ObservationSpec};
 use gasnav_sim::Action;
 use rand::{Rng, SeedableRng};
@@ -79,14 +79,12 @@ fn choose(probs: &[f32], selection: ActionSelection, rng: &mut ChaCha8Rng) -> us
 }
 
 /// `first`, then the other actions by falling `probs` (lower index first on ties; the sort is
-/// stable and total, so NaN cannot panic it).
+/// stable and total, so NaN cannot panic it, and it sorts in place: no allocation per decision).
 fn by_probability_after(first: Action, probs: &[f32]) -> [Action; Action::COUNT] {
     let p = |a: Action| probs.get(a.index()).copied().unwrap_or(f32::NEG_INFINITY);
-    let mut rest: Vec<Action> = Action::ALL.into_iter().filter(|&a| a != first).collect();
-    rest.sort_by(|&a, &b| p(b).total_cmp(&p(a)));
-    let mut ranked = [first; Action::COUNT];
-    for (slot, a) in ranked.iter_mut().skip(1).zip(rest) {
-        *slot = a;
+    let mut ranked = first_then_index_order(first);
+    if let Some(rest) = ranked.get_mut(1..) {
+        rest.sort_by(|&a, &b| p(b).total_cmp(&p(a)));
     }
     ranked
 }

@@ -390,7 +390,10 @@ impl<P: Policy> Policy for Shielded<P> {
     fn act(&mut self, input: &PolicyInput<'_>) -> Result<Action> {
         let ranked = self.inner.rank(input)?;
         self.guard.observe(input);
-        let chosen = self.guard.first_safe(&fallback_order(ranked), input.robot);
+        let (order, n) = fallback_order(ranked);
+        let chosen = self
+            .guard
+            .first_safe(order.get(..n).unwrap_or(&order), input.robot);
         self.decisions += 1;
         self.overrides += u64::from(chosen != ranked[0]);
         Ok(chosen)
@@ -403,13 +406,19 @@ impl<P: Policy> Policy for Shielded<P> {
 /// moving is safe): a stopped robot sees the same scan next step, its policy asks for the same
 /// vetoed action, and the robot stays parked until the episode times out (docs/decisions.md has
 /// the measurement).
-fn fallback_order(ranked: [Action; Action::COUNT]) -> Vec<Action> {
+fn fallback_order(ranked: [Action; Action::COUNT]) -> ([Action; Action::COUNT], usize) {
     if ranked[0] == Action::Stop {
-        return ranked.to_vec();
+        return (ranked, Action::COUNT);
     }
-    let mut order = vec![ranked[0]];
-    order.extend(ranked.iter().skip(1).filter(|&&a| a != Action::Stop));
-    order
+    let mut order = ranked;
+    let mut n = 0;
+    for a in ranked.into_iter().filter(|&a| a != Action::Stop) {
+        if let Some(slot) = order.get_mut(n) {
+            *slot = a;
+            n += 1;
+        }
+    }
+    (order, n)
 }
 
 #[cfg(test)]
@@ -517,6 +526,10 @@ mod tests {
     #[test]
     fn stop_is_never_a_fallback_for_a_moving_choice() {
         use Action::{Forward, Stop, TurnLeft, TurnRight};
+        let fallback_order = |ranked| {
+            let (order, n) = super::fallback_order(ranked);
+            order[..n].to_vec()
+        };
         assert_eq!(
             fallback_order([Forward, Stop, TurnLeft, TurnRight]),
             [Forward, TurnLeft, TurnRight]

@@ -81,6 +81,16 @@ pub(crate) fn small_batch(rng: &mut ChaCha8Rng) -> Batch {
     random_batch(SMALL, 100, (6, 5, 3), 16, rng)
 }
 
+/// A default-preset agent of `variant` on `SPEC` with four actions (the probes' subject).
+fn default_agent(variant: SacVariant, rng: &mut ChaCha8Rng) -> SacAgent {
+    let config = SacConfig {
+        variant,
+        network: NetworkConfig::default(),
+        ..SacConfig::default()
+    };
+    SacAgent::new(config, SPEC, 4, rng).unwrap()
+}
+
 /// Profiling driver: `GASNAV_SAC_PROBE=modern cargo test -p gasnav-sac --lib
 /// perf::updates -- --ignored --nocapture` (run under `perf record`).
 #[test]
@@ -92,12 +102,7 @@ fn updates() {
     };
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let b = bench_batch(&mut rng);
-    let config = SacConfig {
-        variant,
-        network: NetworkConfig::default(),
-        ..SacConfig::default()
-    };
-    let mut agent = SacAgent::new(config, SPEC, 4, &mut rng).unwrap();
+    let mut agent = default_agent(variant, &mut rng);
     agent.update(&b).unwrap();
     let t0 = std::time::Instant::now();
     for _ in 0..20 {
@@ -122,12 +127,7 @@ fn breakdown() {
         for t in 0..300 {
             rb.push(t % 4, 0.0, false, false, &frame).unwrap();
         }
-        let config = SacConfig {
-            variant,
-            network: NetworkConfig::default(),
-            ..SacConfig::default()
-        };
-        let mut agent = SacAgent::new(config, SPEC, 4, &mut rng).unwrap();
+        let mut agent = default_agent(variant, &mut rng);
         agent.update(&b).unwrap();
         let mut best: Vec<(&'static str, f64)> = Vec::new();
         let mut best_total = f64::INFINITY;
