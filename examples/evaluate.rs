@@ -7,7 +7,6 @@
 //! cargo run --release --example evaluate -- --table ii --methods greedy --presets sr-4x4-10,sr-8x8-40
 //! ```
 //! Writes `episodes.csv` (one line per episode) and `table.md` into `--out`.
-#![allow(clippy::print_stdout, reason = "an example reports on stdout")]
 
 mod common;
 
@@ -50,6 +49,14 @@ struct Args {
     /// LiDAR azimuth columns override (default 1800).
     #[arg(long)]
     lidar_columns: Option<usize>,
+    /// How far ahead the safety shield (`+shield`) extrapolates obstacles that moved since the
+    /// previous scan, s (default 0.5; 0 = no motion prediction; not in the paper).
+    #[arg(long)]
+    shield_lookahead_s: Option<f64>,
+    /// How long the safety shield remembers still points that dropped below the LiDAR's lowest
+    /// beam, s (default 10; 0 = no blind-spot memory; not in the paper).
+    #[arg(long)]
+    shield_memory_s: Option<f64>,
     /// Lower bound on GFOA's Eq. 1 step, m (default: gasnav-task's 0.3 m; 0 = the paper's step).
     #[arg(long)]
     gfoa_min_step_m: Option<f64>,
@@ -116,6 +123,12 @@ fn main() -> Result<()> {
         }
         if let Some(c) = args.lidar_columns {
             config.lidar.columns = c;
+        }
+        if let Some(s) = args.shield_lookahead_s {
+            config.shield.lookahead_s = s;
+        }
+        if let Some(s) = args.shield_memory_s {
+            config.shield.blind_memory_s = s;
         }
         if let (Some(m), ExpertConfig::Gfoa(g)) =
             (args.gfoa_min_step_m, &mut config.guidance.expert)
@@ -184,8 +197,8 @@ fn main() -> Result<()> {
             .collect();
         table_iii(&names, &rows)
     };
-    println!("{table}");
-    println!(
+    common::say!("{table}");
+    common::say!(
         "{} episodes ({} seeds x {} episodes per cell) in {:.1} s",
         all_episodes.len(),
         args.seeds,
@@ -195,7 +208,7 @@ fn main() -> Result<()> {
     let csv = args.out.join("episodes.csv");
     write_episodes_csv(&csv, &all_episodes)?;
     std::fs::write(args.out.join("table.md"), &table)?;
-    println!(
+    common::say!(
         "episodes: {}\ntable: {}",
         csv.display(),
         args.out.join("table.md").display()

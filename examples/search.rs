@@ -7,7 +7,6 @@
 //! cargo run --release --example search -- --expert oracle --out out/oracle
 //! cargo run --release --example search -- --method sac        # the shipped policy alone (paper)
 //! ```
-#![allow(clippy::print_stdout, reason = "an example reports on stdout")]
 
 mod common;
 
@@ -51,6 +50,14 @@ struct Args {
     /// LiDAR azimuth columns override (default 1800).
     #[arg(long)]
     lidar_columns: Option<usize>,
+    /// How far ahead the safety shield (`+shield`) extrapolates obstacles that moved since the
+    /// previous scan, s (default 0.5; 0 = no motion prediction; not in the paper).
+    #[arg(long)]
+    shield_lookahead_s: Option<f64>,
+    /// How long the safety shield remembers still points that dropped below the LiDAR's lowest
+    /// beam, s (default 10; 0 = no blind-spot memory; not in the paper).
+    #[arg(long)]
+    shield_memory_s: Option<f64>,
     /// Output directory for search.mcap and search.png.
     #[arg(long, default_value = "out/search")]
     out: PathBuf,
@@ -82,6 +89,12 @@ fn main() -> Result<()> {
     if let Some(c) = args.lidar_columns {
         config.lidar.columns = c;
     }
+    if let Some(s) = args.shield_lookahead_s {
+        config.shield.lookahead_s = s;
+    }
+    if let Some(s) = args.shield_memory_s {
+        config.shield.blind_memory_s = s;
+    }
     let (method, checkpoint) = match common::base_method(&args.method) {
         // The shipped policy behind the safety shield: the shield ends the policy's collisions
         // and raises its success rate in every Table III row (docs/results.md).
@@ -99,7 +112,7 @@ fn main() -> Result<()> {
         config = common::with_policy_images(config, checkpoint.as_deref())?;
     }
     let mut policy = common::make_policy(&method, &config, checkpoint.as_deref())?;
-    println!(
+    common::say!(
         "method: {method}{}; preset: {}; guidance: {:?}",
         if common::base_method(&args.method) == "auto" {
             if checkpoint.is_some() {
@@ -144,7 +157,7 @@ fn main() -> Result<()> {
                 }
             },
         )?;
-        println!(
+        common::say!(
             "episode {e} (seed {seed:#x}): {} after {} steps, return {:.2}, path {:.2} m, distance to source {:.2} -> {:.2} m, {} goals",
             summary.outcome,
             summary.steps,
@@ -171,7 +184,7 @@ fn main() -> Result<()> {
     }
     if let Some(w) = writer {
         let s = w.finish()?;
-        println!(
+        common::say!(
             "recording: {} ({} episodes, {} steps, {} messages)",
             args.out.join("search.mcap").display(),
             s.episodes,
@@ -182,7 +195,7 @@ fn main() -> Result<()> {
     if let Some(episode) = last_episode {
         let png = args.out.join("search.png");
         plot_trajectory(&episode, &png, &TrajectoryPlotStyle::default())?;
-        println!("plot: {} (last episode)", png.display());
+        common::say!("plot: {} (last episode)", png.display());
     }
     Ok(())
 }

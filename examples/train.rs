@@ -25,7 +25,8 @@
 //! Seeds: training episode `k` of run `r` is reset with gasnav-task's `training_seed(r, k)`;
 //! periodic evaluation uses `evaluation_seed(i, e)` with `i >= --eval-first-seed` (1000 by
 //! default), disjoint from both the training seeds and the Table II/III seeds (`i` = 0..5).
-#![allow(clippy::print_stdout, reason = "an example reports on stdout")]
+
+mod common;
 
 use anyhow::{Context, Result, bail};
 use clap::{Parser, ValueEnum};
@@ -762,7 +763,7 @@ fn main() -> Result<()> {
         .shield_penalty
         .map(|p| -> Result<TrainingShield> {
             Ok(TrainingShield {
-                guard: FootprintGuard::new(&eval_task.vfh)?,
+                guard: FootprintGuard::new(&eval_task.vfh)?.with_memory(eval_task.shield)?,
                 penalty: p as f32,
             })
         })
@@ -779,7 +780,7 @@ fn main() -> Result<()> {
         let done = t.episodes();
         truncate_csv(&out.join("metrics.csv"), METRICS_HEADER, |e| e < done)?;
         truncate_csv(&out.join("eval.csv"), EVAL_HEADER, |e| e <= done)?;
-        println!(
+        common::say!(
             "resumed {} at episode {done}, {} env steps, {} updates",
             ckpt.display(),
             t.env_steps(),
@@ -811,7 +812,7 @@ fn main() -> Result<()> {
     let mut metrics = append(&out.join("metrics.csv"))?;
     let mut evals = append(&out.join("eval.csv"))?;
 
-    println!(
+    common::say!(
         "training {:?} ({:?} SAC, lstm {}, heads {:?}) for {total} episodes: {}",
         config.method,
         config.trainer.sac.variant,
@@ -921,7 +922,10 @@ fn main() -> Result<()> {
                 || -> Result<Box<dyn Policy + Send>, TaskError> {
                     let policy = SacPolicy::new("sac", actor.clone(), ActionSelection::Greedy);
                     Ok(if shielded_eval {
-                        Box::new(Shielded::new(policy, &eval_task.vfh)?)
+                        Box::new(Shielded::with_guard(
+                            policy,
+                            FootprintGuard::new(&eval_task.vfh)?.with_memory(eval_task.shield)?,
+                        ))
                     } else {
                         Box::new(policy)
                     })
@@ -1022,7 +1026,7 @@ fn main() -> Result<()> {
         out.join("summary.json"),
         serde_json::to_string_pretty(&summary)?,
     )?;
-    println!(
+    common::say!(
         "{} episodes, {} env steps, {} updates in {wall:.0} s; {env_ms:.2} ms per env step \
          (no update), {upd_ms:.2} ms per step with its updates",
         trainer.episodes(),
@@ -1030,7 +1034,7 @@ fn main() -> Result<()> {
         trainer.agent().updates()
     );
     if let Some(b) = best {
-        println!(
+        common::say!(
             "best held-out: episode {} SNR {:.1}% CR {:.1}% -> {}",
             b.episode,
             100.0 * b.snr,
@@ -1039,7 +1043,7 @@ fn main() -> Result<()> {
         );
     }
     if stopped_early {
-        println!(
+        common::say!(
             "time limit reached: continue with --resume --out {}",
             out.display()
         );

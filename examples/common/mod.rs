@@ -7,11 +7,31 @@ use gasnav::record::{self, ConcentrationGrid, Event, EventKind, GasReadings, Ste
 use gasnav::sac::{ActionSelection, Environment, NetworkConfig};
 use gasnav::sim::{ObstacleShape, World};
 use gasnav::task::{
-    EpisodeOutcome, GasSearchEnv, GreedyPolicy, Policy, RandomPolicy, SacPolicy, Shielded,
-    TaskConfig, TraditionPolicy,
+    EpisodeOutcome, FootprintGuard, GasSearchEnv, GreedyPolicy, Policy, RandomPolicy, SacPolicy,
+    Shielded, TaskConfig, TraditionPolicy,
 };
 use nalgebra::{Point2, Point3, Vector3};
 use std::path::{Path, PathBuf};
+
+/// `println!` for the examples' reports, minus its panic: a reader that has gone away
+/// (`evaluate ... | head`) only ends the report, never the run, so the files a run writes after
+/// printing are still written. Other write errors are logged.
+macro_rules! say {
+    ($($arg:tt)*) => {
+        $crate::common::say_line(format_args!($($arg)*))
+    };
+}
+pub(crate) use say;
+
+/// Writes one line to standard output; see [`say!`].
+pub(crate) fn say_line(line: std::fmt::Arguments<'_>) {
+    use std::io::Write as _;
+    if let Err(e) = writeln!(std::io::stdout().lock(), "{line}")
+        && e.kind() != std::io::ErrorKind::BrokenPipe
+    {
+        tracing::warn!("writing to standard output: {e}");
+    }
+}
 
 /// Where the shipped trained policy lives (issue 9, `policies/default/`): `actor.safetensors` (a gasnav-sac actor
 /// checkpoint), `network.json` (its `NetworkConfig`) and optionally `task.toml` (the task it was
@@ -70,7 +90,10 @@ pub(crate) fn make_policy(
     Ok(if base == method {
         policy
     } else {
-        Box::new(Shielded::new(policy, &config.vfh)?)
+        Box::new(Shielded::with_guard(
+            policy,
+            FootprintGuard::new(&config.vfh)?.with_memory(config.shield)?,
+        ))
     })
 }
 

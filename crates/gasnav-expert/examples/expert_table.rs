@@ -5,8 +5,6 @@
 //! `cargo run --release -p gasnav-expert --example expert_table -- 500`
 //! (the argument is the number of seeds per row; default 500).
 
-#![allow(clippy::print_stdout, reason = "the example prints its table")]
-
 #[path = "../tests/common/mod.rs"]
 mod common;
 
@@ -14,6 +12,19 @@ use common::{
     EpisodeOutcome, PointRobotConfig, gaussian_scenario, plume_scenario, two_gaussian_scenario,
 };
 use gasnav_expert::{ExpertConfig, GfoaConfig};
+use std::io::Write as _;
+
+/// `println!` minus its panic: a reader that has gone away (`| head`) ends the report, never
+/// the run; other write errors are returned.
+macro_rules! say {
+    ($($arg:tt)*) => {
+        if let Err(e) = writeln!(std::io::stdout().lock(), $($arg)*)
+            && e.kind() != std::io::ErrorKind::BrokenPipe
+        {
+            return Err(e.into());
+        }
+    };
+}
 
 fn experts() -> Vec<(&'static str, ExpertConfig)> {
     use gasnav_expert::{BraitenbergConfig, GradientConfig, RunAndTumbleConfig, SurgeCastConfig};
@@ -90,15 +101,17 @@ fn main() -> anyhow::Result<()> {
         .transpose()?
         .unwrap_or(500);
     let cfg = PointRobotConfig::default();
-    println!(
+    say!(
         "seeds per row: {seeds}; budget {} steps of {} m; success within {} m",
-        cfg.max_steps, cfg.step_m, cfg.success_radius_m
+        cfg.max_steps,
+        cfg.step_m,
+        cfg.success_radius_m
     );
-    println!();
-    println!(
+    say!();
+    say!(
         "| expert | Gaussian SR | steps | mean plume SR | steps | intermittent plume SR | steps |"
     );
-    println!("|---|---|---|---|---|---|---|");
+    say!("|---|---|---|---|---|---|---|");
     for (label, ec) in experts() {
         let mut expert = ec.build(0)?;
         let mut gauss = Vec::new();
@@ -116,7 +129,7 @@ fn main() -> anyhow::Result<()> {
         let (gr, gs, _) = summarise(&gauss);
         let (mr, ms, _) = summarise(&mean_plume);
         let (pr, ps, _) = summarise(&plume);
-        println!(
+        say!(
             "| {label} | {:.1}% | {} | {:.1}% | {} | {:.1}% | {} |",
             100.0 * gr,
             steps(gs),
@@ -126,18 +139,18 @@ fn main() -> anyhow::Result<()> {
             steps(ps)
         );
     }
-    println!();
+    say!();
     let ablation_cfg = PointRobotConfig {
         max_steps: 400,
         ..cfg
     };
-    println!(
+    say!(
         "GFOA ablation, two Gaussians (weak 0.5 @ 1 m, strong 1.0 @ 3 m), budget {} steps:",
         ablation_cfg.max_steps
     );
-    println!();
-    println!("| strong-source bearing spread | plain | +reverse | +Cauchy | +reverse +Cauchy |");
-    println!("|---|---|---|---|---|");
+    say!();
+    say!("| strong-source bearing spread | plain | +reverse | +Cauchy | +reverse +Cauchy |");
+    say!("|---|---|---|---|---|");
     for half_deg in [30.0f64, 90.0, 180.0] {
         let mut row = format!("| +-{half_deg:.0} deg |");
         for (rev, cau) in [(false, false), (true, false), (false, true), (true, true)] {
@@ -155,7 +168,7 @@ fn main() -> anyhow::Result<()> {
             let (r, s, _) = summarise(&outs);
             row.push_str(&format!(" {:.1}% ({s:.0}) |", 100.0 * r));
         }
-        println!("{row}");
+        say!("{row}");
     }
     Ok(())
 }

@@ -10,11 +10,7 @@
 //! exported `grid_field.json`. Default `OUT_DIR`: `target/plume_maps`. Obstacles are grey,
 //! the source is a white dot; colours span four decades below each panel's maximum.
 
-#![allow(
-    clippy::print_stdout,
-    reason = "an example reports where it wrote its files"
-)]
-
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
@@ -31,6 +27,18 @@ const HEIGHT_M: f64 = 6.0;
 const SOURCE: Point3<f64> = Point3::new(1.5, 3.0, 0.2);
 const SENSOR_Z_M: f64 = 0.2;
 const DECADES: f64 = 4.0;
+
+/// `println!` minus its panic: a reader that has gone away (`| head`) ends the report, never
+/// the run; other write errors are returned.
+macro_rules! say {
+    ($($arg:tt)*) => {
+        if let Err(e) = writeln!(std::io::stdout().lock(), $($arg)*)
+            && e.kind() != std::io::ErrorKind::BrokenPipe
+        {
+            return Err(e.into());
+        }
+    };
+}
 
 fn is_obstacle(p: Point2<f64>) -> bool {
     let box_a = (p.x - 3.5).abs() < 0.3 && (p.y - 3.4).abs() < 0.8;
@@ -197,13 +205,13 @@ fn main() -> Result<()> {
         }
         root.present()?;
     }
-    println!("wrote {}", combined.display());
+    say!("wrote {}", combined.display());
     for panel in &panels {
         let path = out_dir.join(format!("{}.png", panel.name));
         let root = BitMapBackend::new(&path, (pw, ph)).into_drawing_area();
         render(&root, panel, px_per_m)?;
         root.present()?;
-        println!("wrote {}", path.display());
+        say!("wrote {}", path.display());
     }
     Ok(())
 }

@@ -4,8 +4,7 @@
 //!
 //! `cargo run --release -p gasnav-record --example record_demo -- [OUT_DIR]` (default `out/gasnav-record`)
 
-#![allow(clippy::print_stdout, reason = "an example reports what it wrote")]
-
+use std::io::Write as _;
 use std::time::Instant;
 
 use gasnav_record::{
@@ -14,6 +13,18 @@ use gasnav_record::{
     TrajectoryPlotStyle, plot_learning_curves, plot_trajectory,
 };
 use nalgebra::{Point2, Point3, Vector3};
+
+/// `println!` minus its panic: a reader that has gone away (`| head`) ends the report, never
+/// the run; other write errors are returned.
+macro_rules! say {
+    ($($arg:tt)*) => {
+        if let Err(e) = writeln!(std::io::stdout().lock(), $($arg)*)
+            && e.kind() != std::io::ErrorKind::BrokenPipe
+        {
+            return Err(e.into());
+        }
+    };
+}
 
 fn synthetic_episode() -> anyhow::Result<Episode> {
     let source = Point3::new(3.3, 3.2, 0.1);
@@ -128,7 +139,7 @@ fn main() -> anyhow::Result<()> {
         let start = Instant::now();
         let rec = Recording::read(&path)?;
         let read_ms = start.elapsed().as_secs_f64() * 1e3;
-        println!(
+        say!(
             "{name}: {mb:.2} MB, write {ms:.0} ms, read {read_ms:.0} ms ({} steps) -> {}",
             rec.episodes[0].steps.len(),
             path.display()
@@ -141,7 +152,7 @@ fn main() -> anyhow::Result<()> {
     for ext in ["png", "svg"] {
         let path = out.join(format!("trajectory.{ext}"));
         plot_trajectory(&episode, &path, &style)?;
-        println!("wrote {}", path.display());
+        say!("wrote {}", path.display());
     }
     let mut csv = String::from(
         "episode,step,return,success,collision,loss_actor,loss_critic,alpha,entropy\n",
@@ -166,7 +177,7 @@ fn main() -> anyhow::Result<()> {
     for ext in ["png", "svg"] {
         let path = out.join(format!("learning_curves.{ext}"));
         plot_learning_curves(&table, &path, &LearningCurvesStyle::default())?;
-        println!("wrote {}", path.display());
+        say!("wrote {}", path.display());
     }
     Ok(())
 }

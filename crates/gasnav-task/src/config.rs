@@ -19,6 +19,7 @@
 //! ```
 
 use crate::error::{Result, TaskError};
+use crate::scan_memory::ShieldConfig;
 use crate::vfh::VfhConfig;
 use gasnav_encode::{ConcentrationImageConfig, GuidanceConfig, RangeImageConfig};
 use gasnav_expert::{ExpertConfig, GfoaConfig};
@@ -209,6 +210,10 @@ pub struct TaskConfig {
     /// The VFH+ navigator of the Tradition baseline (used by
     /// [`TraditionPolicy`](crate::TraditionPolicy) built from this config).
     pub vfh: VfhConfig,
+    /// What the safety shield ([`Shielded`](crate::Shielded)) remembers between scans: moving
+    /// obstacles and low ones below the lowest beam (not in the paper). The Tradition baseline
+    /// checks the current scan only, as the paper's does.
+    pub shield: ShieldConfig,
 }
 
 impl Default for TaskConfig {
@@ -225,6 +230,7 @@ impl Default for TaskConfig {
             reward: RewardConfig::default(),
             episode: EpisodeConfig::default(),
             vfh: VfhConfig::default(),
+            shield: ShieldConfig::default(),
         }
     }
 }
@@ -356,6 +362,7 @@ impl TaskConfig {
             return Err(invalid("episode.success_reward", "must be finite"));
         }
         self.vfh.validate()?;
+        self.shield.validate()?;
         Ok(())
     }
 }

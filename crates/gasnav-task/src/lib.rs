@@ -10,6 +10,7 @@ mod metrics;
 mod policy;
 mod preset;
 mod sac_policy;
+mod scan_memory;
 pub mod seeds;
 mod shield;
 mod table;
@@ -35,6 +36,7 @@ pub use preset::{
     preset_config,
 };
 pub use sac_policy::SacPolicy;
+pub use scan_memory::{PREDICTION_SPACING_M, ShieldConfig};
 pub use seeds::{evaluation_seed, is_evaluation_seed, training_seed};
 pub use shield::{FootprintGuard, Shielded};
 pub use table::{RowLabel, table_ii, table_iii};

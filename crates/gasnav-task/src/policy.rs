@@ -11,7 +11,7 @@ use crate::error::{Result, TaskError};
 use crate::info::StepInfo;
 use crate::vfh::wrap_angle;
 use gasnav_sac::{Environment, ObservationSpec};
-use gasnav_sim::{Action, RobotModel};
+use gasnav_sim::{Action, LidarConfig, RobotModel};
 use nalgebra::{Isometry3, Point3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -32,6 +32,8 @@ pub struct PolicyInput<'a> {
     pub lidar_mount: &'a Isometry3<f64>,
     /// The robot (footprint, wheels).
     pub robot: &'a RobotModel,
+    /// The LiDAR (beam elevations; what it cannot see).
+    pub lidar: &'a LidarConfig,
 }
 
 impl<'a> PolicyInput<'a> {
@@ -50,6 +52,7 @@ impl<'a> PolicyInput<'a> {
             scan: env.scan_points(),
             lidar_mount: env.lidar_mount(),
             robot: env.robot(),
+            lidar: &env.config().lidar,
         })
     }
 

@@ -18,6 +18,7 @@
 
 use crate::error::Result;
 use crate::policy::{Policy, PolicyInput};
+use crate::scan_memory::{LidarView, ScanMemory, ShieldConfig};
 use crate::vfh::VfhConfig;
 use gasnav_sim::{Action, BodyVelocity, Pose2, RobotModel, integrate_unicycle};
 use nalgebra::{Point2, Point3, Vector3};
@@ -44,7 +45,7 @@ const GRID_SLACK_M: f64 = 1e-6;
 /// are tested changes, the test does not: a point outside the box cannot be inside the
 /// footprint, so every sweep answers as if it tested all points.
 #[derive(Debug, Clone, Default)]
-struct PointGrid {
+pub(crate) struct PointGrid {
     origin_m: f64,
     cells: usize,
     /// `starts[c]..starts[c + 1]` index `points` of cell `c` (row-major, y then x).
@@ -63,7 +64,7 @@ impl PointGrid {
         }
     }
 
-    fn build(&mut self, points: &[Point2<f64>], reach_m: f64) {
+    pub(crate) fn build(&mut self, points: &[Point2<f64>], reach_m: f64) {
         self.origin_m = -reach_m;
         self.cells = ((2.0 * reach_m / GRID_CELL_M).ceil() as usize).clamp(1, GRID_MAX_CELLS);
         let n = self.cells * self.cells;
@@ -97,8 +98,9 @@ impl PointGrid {
         }
     }
 
-    /// `true` when `hit` holds for a point in a cell overlapping `[x0, x1] x [y0, y1]`.
-    fn any_in(
+    /// `true` when `hit` holds for a point in a cell overlapping `[x0, x1] x [y0, y1]` (the
+    /// points are visited until `hit` holds).
+    pub(crate) fn any_in(
         &self,
         (x0, x1): (f64, f64),
         (y0, y1): (f64, f64),
@@ -150,18 +152,18 @@ fn sweep_poses(
 }
 
 /// A scan point (`velodyne` frame) in the `base_footprint` frame of a LiDAR mounted at
-/// `mount_m`, if its height lies in `[band_min_m, band_max_m]`.
+/// `mount_m`, `(x, y, z)`, if its height lies in `[band_min_m, band_max_m]`.
 pub(crate) fn band_point(
     p: &Point3<f32>,
     mount_m: &Vector3<f64>,
     (band_min_m, band_max_m): (f64, f64),
-) -> Option<(f64, f64)> {
+) -> Option<(f64, f64, f64)> {
     let (x, y, z) = (
         f64::from(p.x) + mount_m.x,
         f64::from(p.y) + mount_m.y,
         f64::from(p.z) + mount_m.z,
     );
-    (z >= band_min_m && z <= band_max_m).then_some((x, y))
+    (z >= band_min_m && z <= band_max_m).then_some((x, y, z))
 }
 
 /// The swept-footprint safety check over one scan (see the module docs).
@@ -172,11 +174,17 @@ pub struct FootprintGuard {
     near_points: Vec<Point2<f64>>,
     /// The near points bucketed for the sweeps.
     grid: PointGrid,
+    /// Heights of the measured near points, m (scratch of [`FootprintGuard::observe`]).
+    near_heights: Vec<f64>,
+    /// What [`FootprintGuard::observe`] remembers between scans.
+    memory_config: ShieldConfig,
+    memory: ScanMemory,
 }
 
 impl FootprintGuard {
     /// A guard with the swept-footprint fields of `config` (`band_min_m`, `band_max_m`,
-    /// `safety_horizon_s`, `safety_margin_m`, `forward_horizon_s`, `escape_turn_s`).
+    /// `safety_horizon_s`, `safety_margin_m`, `forward_horizon_s`, `escape_turn_s`) and the
+    /// default [`ShieldConfig`] (motion prediction and blind-spot memory on).
     ///
     /// # Errors
     /// [`TaskError::InvalidConfig`](crate::TaskError::InvalidConfig) for a bad `config`.
@@ -186,7 +194,34 @@ impl FootprintGuard {
             config: config.clone(),
             near_points: Vec::new(),
             grid: PointGrid::default(),
+            near_heights: Vec::new(),
+            memory_config: ShieldConfig::default(),
+            memory: ScanMemory::default(),
         })
+    }
+
+    /// This guard with `memory` ([`ShieldConfig::STILL_SCAN`] for a check of the current scan
+    /// only).
+    ///
+    /// # Errors
+    /// [`TaskError::InvalidConfig`](crate::TaskError::InvalidConfig) for a bad `memory`.
+    pub fn with_memory(mut self, memory: ShieldConfig) -> Result<Self> {
+        memory.validate()?;
+        self.memory_config = memory;
+        self.memory.forget();
+        Ok(self)
+    }
+
+    /// What [`FootprintGuard::observe`] remembers between scans.
+    #[must_use]
+    pub const fn memory(&self) -> &ShieldConfig {
+        &self.memory_config
+    }
+
+    /// Forgets earlier scans (call at a new episode; a scan that does not follow the previous
+    /// one by one step of the same episode is never compared with it anyway).
+    pub fn reset(&mut self) {
+        self.memory.forget();
     }
 
     /// Farthest a footprint point of `robot` can travel in the look-ahead, plus the margin, m:
@@ -200,21 +235,37 @@ impl FootprintGuard {
             + c.safety_margin_m
     }
 
-    /// Takes the scan of `input` (its points in the height band and within reach).
+    /// Takes the scan of `input`: its points in the height band and within reach, plus what
+    /// the [`ShieldConfig`] remembers (the predicted positions of points that moved since the
+    /// previous observed scan, and still points now below the lowest beam).
     pub fn observe(&mut self, input: &PolicyInput<'_>) {
         let band = (self.config.band_min_m, self.config.band_max_m);
-        let reach_m = self.reach_m(input.robot);
+        let reach_m = self.reach_m(input.robot) + self.memory_config.max_extrapolation_m();
         let reach2 = reach_m * reach_m;
         let t = input.lidar_mount.translation.vector;
         self.near_points.clear();
-        self.near_points.extend(
-            input
-                .scan
-                .iter()
-                .filter_map(|p| band_point(p, &t, band))
-                .filter(|(x, y)| x * x + y * y <= reach2)
-                .map(|(x, y)| Point2::new(x, y)),
-        );
+        self.near_heights.clear();
+        for (x, y, z) in input.scan.iter().filter_map(|p| band_point(p, &t, band)) {
+            if x * x + y * y <= reach2 {
+                self.near_points.push(Point2::new(x, y));
+                self.near_heights.push(z);
+            }
+        }
+        let c = &self.memory_config;
+        if c.predicts_motion() || c.remembers_blind_spot() {
+            let view = LidarView {
+                mount_m: t,
+                tan_lowest: input.lidar.min_elevation_rad.tan(),
+            };
+            self.memory.update(
+                c,
+                input.info,
+                &view,
+                &mut self.near_points,
+                &self.near_heights,
+                reach_m,
+            );
+        }
         self.grid.build(&self.near_points, reach_m);
     }
 
@@ -349,20 +400,29 @@ pub struct Shielded<P> {
 }
 
 impl<P: Policy> Shielded<P> {
-    /// `inner` behind a guard with the swept-footprint fields of `config`; named
-    /// `"<inner>+shield"`.
+    /// `inner` behind a guard with the swept-footprint fields of `config` and the default
+    /// [`ShieldConfig`]; named `"<inner>+shield"`.
     ///
     /// # Errors
     /// [`TaskError::InvalidConfig`](crate::TaskError::InvalidConfig) for a bad `config`.
     pub fn new(inner: P, config: &VfhConfig) -> Result<Self> {
+        Ok(Self::with_guard(inner, FootprintGuard::new(config)?))
+    }
+
+    /// `inner` behind `guard` (e.g. one [`with_memory`](FootprintGuard::with_memory) set);
+    /// named `"<inner>+shield"`.
+    #[must_use]
+    pub fn with_guard(inner: P, guard: FootprintGuard) -> Self {
         let name = format!("{}+shield", inner.name());
-        Ok(Self {
+        let mut guard = guard;
+        guard.reset();
+        Self {
             inner,
-            guard: FootprintGuard::new(config)?,
+            guard,
             name,
             overrides: 0,
             decisions: 0,
-        })
+        }
     }
 
     /// The wrapped policy.
@@ -385,6 +445,7 @@ impl<P: Policy> Policy for Shielded<P> {
 
     fn reset(&mut self, seed: u64) {
         self.inner.reset(seed);
+        self.guard.reset();
     }
 
     fn act(&mut self, input: &PolicyInput<'_>) -> Result<Action> {

@@ -3,7 +3,11 @@
 use crate::info::StepInfo;
 use crate::policy::PolicyInput;
 use gasnav_sac::ObservationSpec;
-use gasnav_sim::RobotModel;
+use gasnav_sim::{LidarConfig, RobotModel};
+use std::sync::LazyLock;
+
+/// The default LiDAR (VLP-16) every test input sees.
+static LIDAR: LazyLock<LidarConfig> = LazyLock::new(LidarConfig::default);
 use nalgebra::{Isometry3, Point3};
 
 /// A policy input with an empty frame, for policies that read only the step record and scan.
@@ -25,6 +29,7 @@ pub(crate) fn input<'a>(
         scan,
         lidar_mount: mount,
         robot,
+        lidar: &LIDAR,
     }
 }
 

@@ -74,7 +74,7 @@ impl TraditionPolicy {
         let keep2 = reach2.max(c.window_radius_m * c.window_radius_m);
         self.near_points.clear();
         self.band_points.clear();
-        for (x, y) in input.scan.iter().filter_map(|p| band_point(p, &t, band)) {
+        for (x, y, _) in input.scan.iter().filter_map(|p| band_point(p, &t, band)) {
             let d2 = x * x + y * y;
             if d2 <= keep2 {
                 self.band_points.push((x, y, d2));

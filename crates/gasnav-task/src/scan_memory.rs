@@ -1,0 +1,579 @@
+//! What the safety shield remembers between scans: obstacles that moved since the previous
+//! scan, extrapolated, and low obstacles that dropped below the LiDAR's lowest beam.
+//!
+//! **Motion.** A still scan cannot warn of a box that drives into the robot: the shield's
+//! swept-footprint check ([`FootprintGuard`](crate::FootprintGuard)) would pass an action whose
+//! footprint the box will cross during the next control period. [`ScanMemory`] keeps the
+//! previous scan's band points in the map frame (the robot pose of [`StepInfo`] undoes the
+//! robot's own motion) and, for each current point at or above the LiDAR's height, looks up its
+//! nearest previous point (lower points are not candidates: a beam pointing down sweeps across
+//! the top of a low box as the robot drives, which looks like motion; one pointing up only meets
+//! vertical faces):
+//!
+//! - within `still_tolerance_m`: the point is still;
+//! - farther, but within `max_speed_m_s` times the time between the scans: the point moved, with
+//!   the velocity from that nearest previous point to it (for a face driving at the robot this is
+//!   the face's normal velocity, which is what can close the gap);
+//! - farther still: the point was not seen before (it came out from behind something), and no
+//!   motion is assumed.
+//!
+//! Each moved point adds predicted positions along its velocity up to `lookahead_s` ahead, every
+//! [`PREDICTION_SPACING_M`].
+//!
+//! **Blind spot.** The VLP-16's lowest beam (-15 deg) leaves the LiDAR 0.18 m above the floor,
+//! so it passes over a 10 cm box closer than about 0.3 m: the box vanishes from the scan as the
+//! robot drives up to it. The memory keeps the still band points of earlier scans while they
+//! lie below the lowest beam seen from the current pose, for at most `blind_memory_s`. There the
+//! LiDAR cannot see them, so no fresh scan can contradict them; a point the LiDAR could see again
+//! is dropped (the current scan has it if it is still there). Points that moved are not kept.
+//!
+//! The guard treats predicted and remembered points as obstacle points. Not part of the paper
+//! (docs/decisions.md has the measurements).
+
+use crate::error::{Result, TaskError};
+use crate::info::StepInfo;
+use crate::shield::PointGrid;
+use nalgebra::{Point2, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// Distance between the predicted positions of one moved point, m (half a grid cell of the
+/// swept-footprint check, and below its 3 cm margin).
+pub const PREDICTION_SPACING_M: f64 = 0.02;
+
+/// A remembered point counts as hidden only this far below the lowest beam, m (a point on the
+/// beam's edge is still seen).
+const HIDDEN_SLACK_M: f64 = 0.01;
+
+/// Most points the blind-spot memory holds (the newest are kept).
+const MAX_REMEMBERED: usize = 8192;
+
+/// What the safety shield remembers between scans (see the module docs). [`ShieldConfig::STILL_SCAN`]
+/// turns both parts off: the check then sees the current scan only, as the Tradition baseline's
+/// does.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ShieldConfig {
+    /// How far ahead moved points are extrapolated, s (0 = no motion prediction).
+    pub lookahead_s: f64,
+    /// A point with a previous point this close (map frame) is still, m. Must exceed the
+    /// LiDAR's range noise and half its sample spacing on surfaces near the robot.
+    pub still_tolerance_m: f64,
+    /// Fastest obstacle motion assumed, m/s: a point whose nearest previous point is farther
+    /// than this times the time between the scans is newly seen, not moving.
+    pub max_speed_m_s: f64,
+    /// How long a still point that dropped below the lowest beam is remembered, s (0 = no
+    /// blind-spot memory).
+    pub blind_memory_s: f64,
+}
+
+impl ShieldConfig {
+    /// No memory: the swept-footprint check sees the current scan only.
+    pub const STILL_SCAN: Self = Self {
+        lookahead_s: 0.0,
+        still_tolerance_m: 0.02,
+        max_speed_m_s: 0.3,
+        blind_memory_s: 0.0,
+    };
+
+    /// `true` when moved points are extrapolated.
+    #[must_use]
+    pub fn predicts_motion(&self) -> bool {
+        self.lookahead_s > 0.0
+    }
+
+    /// `true` when points below the lowest beam are remembered.
+    #[must_use]
+    pub fn remembers_blind_spot(&self) -> bool {
+        self.blind_memory_s > 0.0
+    }
+
+    /// Checks every field.
+    ///
+    /// # Errors
+    /// [`TaskError::InvalidConfig`] naming the first offending field.
+    pub fn validate(&self) -> Result<()> {
+        for (field, v) in [
+            ("shield.lookahead_s", self.lookahead_s),
+            ("shield.still_tolerance_m", self.still_tolerance_m),
+            ("shield.max_speed_m_s", self.max_speed_m_s),
+            ("shield.blind_memory_s", self.blind_memory_s),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(TaskError::InvalidConfig {
+                    field,
+                    reason: "must be finite and non-negative".to_owned(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Farthest a predicted position lies from its measured point, m.
+    #[must_use]
+    pub fn max_extrapolation_m(&self) -> f64 {
+        if self.predicts_motion() {
+            self.max_speed_m_s * self.lookahead_s
+        } else {
+            0.0
+        }
+    }
+}
+
+impl Default for ShieldConfig {
+    /// Half a second ahead (one control period), still within 2 cm, obstacles up to 0.3 m/s (S_d's
+    /// movers drive at 0.05–0.15 m/s); blind-spot points remembered for 10 s.
+    fn default() -> Self {
+        Self {
+            lookahead_s: 0.5,
+            blind_memory_s: 10.0,
+            ..Self::STILL_SCAN
+        }
+    }
+}
+
+/// Where the LiDAR looks from: its mount in `base_footprint` and the tangent of its lowest
+/// beam's elevation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct LidarView {
+    pub(crate) mount_m: Vector3<f64>,
+    pub(crate) tan_lowest: f64,
+}
+
+impl LidarView {
+    /// `true` when the point `p` (`base_footprint` frame) at height `z_m` lies below the lowest
+    /// beam, where the LiDAR cannot see it.
+    fn hides(&self, p: &Point2<f64>, z_m: f64) -> bool {
+        let d = (p.x - self.mount_m.x).hypot(p.y - self.mount_m.y);
+        z_m < self.mount_m.z + d * self.tan_lowest - HIDDEN_SLACK_M
+    }
+}
+
+/// Where a scan was taken.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ScanStamp {
+    episode_seed: u64,
+    step: u32,
+    time_s: f64,
+}
+
+/// A band point of an earlier scan.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Seen {
+    /// Map frame.
+    map: Point2<f64>,
+    /// Height above the floor, m.
+    z_m: f64,
+    /// Time of the scan that saw it, s.
+    seen_s: f64,
+    /// It moved since the scan before that one.
+    moved: bool,
+}
+
+/// The earlier scans and the scratch of the lookups (see the module docs).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct ScanMemory {
+    /// Band points of the previous scan.
+    previous: Vec<Seen>,
+    previous_at: Option<ScanStamp>,
+    /// Still points below the lowest beam (blind-spot memory).
+    hidden: Vec<Seen>,
+    /// Scratch: the previous points in the current `base_footprint` frame, bucketed.
+    previous_here: Vec<Point2<f64>>,
+    grid: PointGrid,
+    moved: Vec<bool>,
+    added: Vec<Point2<f64>>,
+    still_hidden: Vec<Seen>,
+}
+
+impl ScanMemory {
+    /// Forgets every earlier scan (a new episode).
+    pub(crate) fn forget(&mut self) {
+        self.previous_at = None;
+        self.previous.clear();
+        self.hidden.clear();
+    }
+
+    /// Appends to `points` (band points of the scan of `info`, `base_footprint` frame, within
+    /// `reach_m`; `heights_m` are their heights) the predicted positions of those that moved
+    /// since the previous call and the remembered points now hidden below the lowest beam, then
+    /// remembers the measured points for the next call. Without a previous scan of the same
+    /// episode one step earlier nothing is added.
+    pub(crate) fn update(
+        &mut self,
+        config: &ShieldConfig,
+        info: &StepInfo,
+        view: &LidarView,
+        points: &mut Vec<Point2<f64>>,
+        heights_m: &[f64],
+        reach_m: f64,
+    ) {
+        let stamp = ScanStamp {
+            episode_seed: info.episode_seed,
+            step: info.step,
+            time_s: info.time_s,
+        };
+        let (s, c) = info.pose.yaw_rad.sin_cos();
+        let (px, py) = (info.pose.x_m, info.pose.y_m);
+        let to_base = |q: &Point2<f64>| {
+            let (dx, dy) = (q.x - px, q.y - py);
+            Point2::new(c * dx + s * dy, -s * dx + c * dy)
+        };
+        let measured = points.len().min(heights_m.len());
+        self.moved.clear();
+        self.moved.resize(measured, false);
+        self.added.clear();
+        let follows = self.previous_at.is_some_and(|before| {
+            before.episode_seed == stamp.episode_seed
+                && before.step.checked_add(1) == Some(stamp.step)
+                && stamp.time_s > before.time_s
+        });
+        if !follows {
+            self.hidden.clear();
+        }
+        if let Some(before) = self.previous_at
+            && follows
+            && config.predicts_motion()
+        {
+            let dt_s = stamp.time_s - before.time_s;
+            let scan = (points.as_slice(), heights_m);
+            self.predict_motion(config, dt_s, view, scan, reach_m, &to_base);
+        }
+        if follows && config.remembers_blind_spot() {
+            // Newest first, so the cap drops the oldest.
+            self.still_hidden.clear();
+            let reach2 = reach_m * reach_m;
+            for seen in self
+                .previous
+                .iter()
+                .filter(|p| !p.moved)
+                .chain(self.hidden.iter())
+            {
+                if stamp.time_s - seen.seen_s > config.blind_memory_s
+                    || self.still_hidden.len() >= MAX_REMEMBERED
+                {
+                    continue;
+                }
+                let p = to_base(&seen.map);
+                if p.coords.norm_squared() <= reach2 && view.hides(&p, seen.z_m) {
+                    self.still_hidden.push(*seen);
+                    self.added.push(p);
+                }
+            }
+            std::mem::swap(&mut self.hidden, &mut self.still_hidden);
+        }
+        // Remember this scan's measured points (not what was added), map frame.
+        self.previous.clear();
+        self.previous
+            .extend(
+                points
+                    .iter()
+                    .zip(heights_m)
+                    .zip(&self.moved)
+                    .map(|((p, &z_m), &moved)| Seen {
+                        map: Point2::new(px + c * p.x - s * p.y, py + s * p.x + c * p.y),
+                        z_m,
+                        seen_s: stamp.time_s,
+                        moved,
+                    }),
+            );
+        self.previous_at = Some(stamp);
+        points.extend_from_slice(&self.added);
+    }
+
+    /// Marks the points of `points` (at `heights_m`) that moved in the `dt_s` since the
+    /// previous scan and adds their predicted positions to `self.added`. Only points at or above
+    /// the LiDAR are candidates (see the module docs).
+    fn predict_motion(
+        &mut self,
+        config: &ShieldConfig,
+        dt_s: f64,
+        view: &LidarView,
+        (points, heights_m): (&[Point2<f64>], &[f64]),
+        reach_m: f64,
+        to_base: &impl Fn(&Point2<f64>) -> Point2<f64>,
+    ) {
+        let max_step_m = config.max_speed_m_s * dt_s;
+        self.previous_here.clear();
+        self.previous_here
+            .extend(self.previous.iter().map(|q| to_base(&q.map)));
+        self.grid.build(&self.previous_here, reach_m + max_step_m);
+        let still2 = config.still_tolerance_m * config.still_tolerance_m;
+        let max2 = max_step_m * max_step_m;
+        for ((p, &z_m), moved) in points.iter().zip(heights_m).zip(self.moved.iter_mut()) {
+            if z_m < view.mount_m.z {
+                continue;
+            }
+            let mut nearest: Option<(f64, Point2<f64>)> = None;
+            self.grid.any_in(
+                (p.x - max_step_m, p.x + max_step_m),
+                (p.y - max_step_m, p.y + max_step_m),
+                |q| {
+                    let d2 = (p - q).norm_squared();
+                    if nearest.is_none_or(|(best, _)| d2 < best) {
+                        nearest = Some((d2, *q));
+                    }
+                    // Stop early once the point is known to be still.
+                    d2 <= still2
+                },
+            );
+            let Some((d2, q)) = nearest else { continue };
+            if d2 <= still2 || d2 > max2 {
+                continue;
+            }
+            *moved = true;
+            let velocity = (p - q) / dt_s;
+            let ahead_m = velocity.norm() * config.lookahead_s;
+            let n = (ahead_m / PREDICTION_SPACING_M).ceil() as usize;
+            for k in 1..=n {
+                let t = config.lookahead_s * k as f64 / n as f64;
+                self.added.push(p + velocity * t);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shield::FootprintGuard;
+    use crate::test_support::input;
+    use crate::vfh::VfhConfig;
+    use gasnav_sim::{Action, Pose2, RobotModel};
+    use nalgebra::Point3;
+
+    /// Above the Burger's LiDAR (0.18 m): seen by upward beams, a motion candidate.
+    const HIGH_M: f64 = 0.25;
+    /// Below it: the top of a low box.
+    const LOW_M: f64 = 0.08;
+
+    fn info(step: u32, pose: Pose2) -> StepInfo {
+        let mut info = StepInfo::empty();
+        info.step = step;
+        info.time_s = 0.5 * f64::from(step);
+        info.pose = pose;
+        info
+    }
+
+    fn view() -> LidarView {
+        let robot = RobotModel::burger().unwrap();
+        LidarView {
+            mount_m: robot.lidar_mount.translation.vector,
+            tan_lowest: gasnav_sim::LidarConfig::default().min_elevation_rad.tan(),
+        }
+    }
+
+    /// A 0.2 m wide face across the x axis at `x`, 1 cm apart (map frame).
+    fn face(x: f64) -> Vec<Point2<f64>> {
+        (-10..=10)
+            .map(|i| Point2::new(x, f64::from(i) * 0.01))
+            .collect()
+    }
+
+    /// What the memory adds to the map-frame `points` (all at height `z_m`) seen at `info`,
+    /// `base_footprint` frame.
+    fn added(
+        memory: &mut ScanMemory,
+        info: &StepInfo,
+        points: &[Point2<f64>],
+        z_m: f64,
+    ) -> Vec<Point2<f64>> {
+        let (s, c) = info.pose.yaw_rad.sin_cos();
+        let mut all: Vec<_> = points
+            .iter()
+            .map(|q| {
+                let (dx, dy) = (q.x - info.pose.x_m, q.y - info.pose.y_m);
+                Point2::new(c * dx + s * dy, -s * dx + c * dy)
+            })
+            .collect();
+        let heights = vec![z_m; all.len()];
+        let measured = all.len();
+        let config = ShieldConfig::default();
+        memory.update(&config, info, &view(), &mut all, &heights, 1.0);
+        all.split_off(measured)
+    }
+
+    #[test]
+    fn a_face_driving_at_the_robot_is_extrapolated_along_its_motion() {
+        let mut memory = ScanMemory::default();
+        let pose = Pose2::new(0.0, 0.0, 0.0);
+        assert!(added(&mut memory, &info(1, pose), &face(0.42), HIGH_M).is_empty());
+        // 8 cm in 0.5 s toward the robot: 0.16 m/s, so 0.08 m in the 0.5 s look-ahead, 2 cm apart.
+        let ahead = added(&mut memory, &info(2, pose), &face(0.34), HIGH_M);
+        assert_eq!(ahead.len(), 21 * 4);
+        let nearest = ahead.iter().map(|p| p.x).fold(f64::INFINITY, f64::min);
+        approx::assert_relative_eq!(nearest, 0.26, epsilon = 1e-9);
+        assert!(ahead.iter().all(|p| p.y.abs() <= 0.1 + 1e-9));
+    }
+
+    #[test]
+    fn points_below_the_lidar_are_not_motion_candidates() {
+        // The same motion at the height of a low box's top, where a downward beam's hits slide
+        // as the robot drives.
+        let mut memory = ScanMemory::default();
+        let pose = Pose2::new(0.0, 0.0, 0.0);
+        assert!(added(&mut memory, &info(1, pose), &face(0.52), LOW_M).is_empty());
+        assert!(added(&mut memory, &info(2, pose), &face(0.44), LOW_M).is_empty());
+    }
+
+    #[test]
+    fn a_still_scene_seen_from_a_moving_robot_adds_nothing() {
+        let mut memory = ScanMemory::default();
+        let wall: Vec<_> = (-30..=30)
+            .map(|i| Point2::new(0.6, f64::from(i) * 0.01))
+            .collect();
+        for (step, pose) in [
+            Pose2::new(0.0, 0.0, 0.0),
+            Pose2::new(0.08, 0.0, 0.0),
+            Pose2::new(0.08, 0.0, 0.3),
+            Pose2::new(0.15, 0.04, 0.2),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let step = u32::try_from(step).unwrap();
+            assert!(added(&mut memory, &info(step, pose), &wall, HIGH_M).is_empty());
+        }
+    }
+
+    #[test]
+    fn newly_seen_points_and_unrelated_scans_predict_nothing() {
+        let mut memory = ScanMemory::default();
+        let pose = Pose2::new(0.0, 0.0, 0.0);
+        assert!(added(&mut memory, &info(1, pose), &face(0.42), HIGH_M).is_empty());
+        // A face 0.2 m from anything seen before moved faster than 0.3 m/s or was hidden.
+        assert!(added(&mut memory, &info(2, pose), &face(0.22), HIGH_M).is_empty());
+        // Two steps later, a new episode, or after a reset: no comparison.
+        assert!(added(&mut memory, &info(4, pose), &face(0.18), HIGH_M).is_empty());
+        let mut other = info(5, pose);
+        other.episode_seed = 99;
+        assert!(added(&mut memory, &other, &face(0.14), HIGH_M).is_empty());
+        memory.forget();
+        assert!(added(&mut memory, &info(6, pose), &face(0.10), HIGH_M).is_empty());
+    }
+
+    #[test]
+    fn a_low_box_below_the_lowest_beam_is_remembered_until_seen_again_or_too_old() {
+        let mut memory = ScanMemory::default();
+        let box_face = face(0.6);
+        // Seen from 0.6 m; then the robot drives up to 0.25 m, where the lowest beam passes over
+        // it and the scan is empty.
+        assert!(
+            added(
+                &mut memory,
+                &info(1, Pose2::new(0.0, 0.0, 0.0)),
+                &box_face,
+                LOW_M
+            )
+            .is_empty()
+        );
+        let close = Pose2::new(0.35, 0.0, 0.0);
+        let remembered = added(&mut memory, &info(2, close), &[], LOW_M);
+        assert_eq!(remembered.len(), box_face.len());
+        assert!(remembered.iter().all(|p| (p.x - 0.25).abs() < 1e-9));
+        // Turning in place keeps it (still hidden), in the new frame.
+        let turned = Pose2::new(0.35, 0.0, std::f64::consts::FRAC_PI_2);
+        let remembered = added(&mut memory, &info(3, turned), &[], LOW_M);
+        assert_eq!(remembered.len(), box_face.len());
+        assert!(remembered.iter().all(|p| (p.y + 0.25).abs() < 1e-9));
+        // Back where the LiDAR sees it again: dropped (this scan would have it if it were there).
+        assert!(added(&mut memory, &info(4, Pose2::new(0.0, 0.0, 0.0)), &[], LOW_M).is_empty());
+        assert!(added(&mut memory, &info(5, close), &[], LOW_M).is_empty());
+        // Remembered for `blind_memory_s` (10 s = 20 steps) at most.
+        assert!(
+            added(
+                &mut memory,
+                &info(6, Pose2::new(0.0, 0.0, 0.0)),
+                &box_face,
+                LOW_M
+            )
+            .is_empty()
+        );
+        let kept: Vec<usize> = (7..=28)
+            .map(|step| added(&mut memory, &info(step, close), &[], LOW_M).len())
+            .collect();
+        assert_eq!(kept.iter().filter(|&&n| n == box_face.len()).count(), 20);
+        assert_eq!(kept.last(), Some(&0));
+    }
+
+    #[test]
+    fn the_guard_refuses_forward_into_an_approaching_box_only_with_prediction() {
+        let robot = RobotModel::burger().unwrap();
+        let mount = robot.lidar_mount;
+        let t = mount.translation.vector;
+        let scan = |x: f64| -> Vec<Point3<f32>> {
+            face(x)
+                .iter()
+                .map(|p| Point3::new((p.x - t.x) as f32, p.y as f32, (HIGH_M - t.z) as f32))
+                .collect()
+        };
+        let pose = Pose2::new(0.0, 0.0, 0.0);
+        let vfh = VfhConfig::default();
+        let mut still = FootprintGuard::new(&vfh)
+            .unwrap()
+            .with_memory(ShieldConfig::STILL_SCAN)
+            .unwrap();
+        let mut predicting = FootprintGuard::new(&vfh).unwrap();
+        // 0.2 m/s toward the robot.
+        for guard in [&mut still, &mut predicting] {
+            guard.observe(&input(&info(1, pose), &scan(0.44), &mount, &robot));
+            guard.observe(&input(&info(2, pose), &scan(0.34), &mount, &robot));
+        }
+        assert!(still.is_safe(Action::Forward, &robot, 0.03));
+        assert!(!predicting.is_safe(Action::Forward, &robot, 0.03));
+        // A box driving past (parallel to the robot) does not block.
+        let beside = |x0: f64| -> Vec<Point3<f32>> {
+            (0..=20)
+                .map(|i| {
+                    let x = x0 + f64::from(i) * 0.01;
+                    Point3::new((x - t.x) as f32, 0.3, (HIGH_M - t.z) as f32)
+                })
+                .collect()
+        };
+        predicting.reset();
+        predicting.observe(&input(&info(1, pose), &beside(0.2), &mount, &robot));
+        predicting.observe(&input(&info(2, pose), &beside(0.25), &mount, &robot));
+        assert!(predicting.is_safe(Action::Forward, &robot, 0.03));
+    }
+
+    #[test]
+    fn bad_fields_are_named() {
+        for bad in [
+            ShieldConfig {
+                lookahead_s: f64::NAN,
+                ..ShieldConfig::default()
+            },
+            ShieldConfig {
+                still_tolerance_m: -0.1,
+                ..ShieldConfig::default()
+            },
+            ShieldConfig {
+                max_speed_m_s: f64::INFINITY,
+                ..ShieldConfig::default()
+            },
+            ShieldConfig {
+                blind_memory_s: -1.0,
+                ..ShieldConfig::default()
+            },
+        ] {
+            assert!(matches!(
+                bad.validate(),
+                Err(TaskError::InvalidConfig { field, .. }) if field.starts_with("shield.")
+            ));
+        }
+        let vfh = VfhConfig::default();
+        assert!(
+            FootprintGuard::new(&vfh)
+                .unwrap()
+                .with_memory(ShieldConfig {
+                    lookahead_s: -1.0,
+                    ..ShieldConfig::default()
+                })
+                .is_err()
+        );
+        let off = ShieldConfig::STILL_SCAN;
+        assert!(!off.predicts_motion() && !off.remembers_blind_spot());
+        assert_eq!(off.max_extrapolation_m(), 0.0);
+        let bad_toml = crate::TaskConfig::from_toml_str("[shield]\nlookahead_s = -2.0\n");
+        assert!(bad_toml.is_err());
+    }
+}
