@@ -11,7 +11,8 @@
 //! `GASNAV_CPU_PROBE=1` first prints the **CPU time** of a step and of each stage for S_r 4x4/30,
 //! S_r 8x8/120 and S_d 4x4/10 (this thread's run time from `/proc/thread-self/schedstat`, ns
 //! resolution; resets excluded): unlike criterion's wall time it does not count the time other
-//! processes hold the core, so it stays meaningful on a shared machine.
+//! processes hold the core, so it stays meaningful on a shared machine. The shield is also
+//! timed over consecutive scans of one episode, with and without its scan memory.
 #![allow(
     clippy::unwrap_used,
     clippy::expect_used,
@@ -29,8 +30,8 @@ use gasnav_reward::{Reward, RewardInput};
 use gasnav_sac::Environment;
 use gasnav_sim::{FastCaster, LidarCaster, LidarScan, RobotModel, Scene, World};
 use gasnav_task::{
-    GasSearchEnv, GreedyPolicy, Policy, PolicyInput, Shielded, TraditionPolicy, evaluation_seed,
-    preset_config,
+    FootprintGuard, GasSearchEnv, GreedyPolicy, Policy, PolicyInput, ShieldConfig, Shielded,
+    TraditionPolicy, evaluation_seed, preset_config,
 };
 use nalgebra::{Point2, Point3};
 use rand::SeedableRng;
@@ -482,6 +483,67 @@ fn cpu_probe(_c: &mut Criterion) {
                 black_box(shield.act(&input).unwrap());
             }),
         );
+        // The shield on up to 40 consecutive states of one Tradition-driven episode, replayed
+        // in order (so the scan memory compares each scan with the one before), with and
+        // without its memory.
+        let mut states = Vec::new();
+        let mut driver = TraditionPolicy::new(config.vfh.clone()).unwrap();
+        env.reset(evaluation_seed(0, 2)).unwrap();
+        for _ in 0..40 {
+            states.push((env.info().clone(), env.scan_points().to_vec()));
+            let action = driver.act(&PolicyInput::from_env(&env).unwrap()).unwrap();
+            if env.step(action.index()).unwrap().done() {
+                break;
+            }
+        }
+        for (label, memory) in [
+            (
+                "safety shield, consecutive scans, still scan",
+                ShieldConfig::STILL_SCAN,
+            ),
+            (
+                "safety shield, consecutive scans, motion prediction only",
+                ShieldConfig {
+                    blind_memory_s: 0.0,
+                    ..ShieldConfig::default()
+                },
+            ),
+            (
+                "safety shield, consecutive scans, blind-spot memory only",
+                ShieldConfig {
+                    lookahead_s: 0.0,
+                    ..ShieldConfig::default()
+                },
+            ),
+            (
+                "safety shield, consecutive scans, scan memory (default)",
+                ShieldConfig::default(),
+            ),
+        ] {
+            let guard = FootprintGuard::new(&config.vfh)
+                .unwrap()
+                .with_memory(memory)
+                .unwrap();
+            let mut shield = Shielded::with_guard(GreedyPolicy::default(), guard);
+            let mut replay = states.iter().cycle();
+            report(
+                name,
+                label,
+                cpu_us_per_call(0.5, || {
+                    let (info, scan) = replay.next().unwrap();
+                    let input = PolicyInput {
+                        frame: env.frame(),
+                        spec: env.spec(),
+                        info,
+                        scan,
+                        lidar_mount: env.lidar_mount(),
+                        robot: env.robot(),
+                        lidar: &config.lidar,
+                    };
+                    black_box(shield.act(&input).unwrap());
+                }),
+            );
+        }
     }
 }
 

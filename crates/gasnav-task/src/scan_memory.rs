@@ -25,7 +25,8 @@
 //! robot drives up to it. The memory keeps the still band points of earlier scans while they
 //! lie below the lowest beam seen from the current pose, for at most `blind_memory_s`. There the
 //! LiDAR cannot see them, so no fresh scan can contradict them; a point the LiDAR could see again
-//! is dropped (the current scan has it if it is still there). Points that moved are not kept.
+//! is dropped (the current scan has it if it is still there). Only points below the LiDAR can
+//! hide there, and those are never motion candidates.
 //!
 //! The guard treats predicted and remembered points as obstacle points. Not part of the paper
 //! (docs/decisions.md has the measurements).
@@ -156,7 +157,8 @@ struct ScanStamp {
     time_s: f64,
 }
 
-/// A band point of an earlier scan.
+/// A band point of an earlier scan, below the LiDAR (only those can hide under its lowest
+/// beam).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Seen {
     /// Map frame.
@@ -165,22 +167,36 @@ struct Seen {
     z_m: f64,
     /// Time of the scan that saw it, s.
     seen_s: f64,
-    /// It moved since the scan before that one.
-    moved: bool,
+}
+
+/// Side of the cells in which points are merged before the lookups, m: the rings of one
+/// LiDAR column put their points on one spot of a vertical face, and the guard needs one. Runs
+/// of such points (consecutive in the scan) are merged; the blind-spot memory merges all.
+const MERGE_CELL_M: f64 = 0.005;
+
+/// The merge cell of `p`.
+fn merge_cell(p: &Point2<f64>) -> (i64, i64) {
+    (
+        (p.x / MERGE_CELL_M).floor() as i64,
+        (p.y / MERGE_CELL_M).floor() as i64,
+    )
 }
 
 /// The earlier scans and the scratch of the lookups (see the module docs).
 #[derive(Debug, Clone, Default)]
 pub(crate) struct ScanMemory {
-    /// Band points of the previous scan.
-    previous: Vec<Seen>,
     previous_at: Option<ScanStamp>,
-    /// Still points below the lowest beam (blind-spot memory).
+    /// The previous scan's points at or above the LiDAR, merged, map frame (the motion
+    /// reference).
+    previous_high: Vec<Point2<f64>>,
+    /// The previous scan's points below the LiDAR, merged.
+    previous_low: Vec<Seen>,
+    /// Still points below the lowest beam (blind-spot memory), merged.
     hidden: Vec<Seen>,
-    /// Scratch: the previous points in the current `base_footprint` frame, bucketed.
+    /// Scratch.
     previous_here: Vec<Point2<f64>>,
     grid: PointGrid,
-    moved: Vec<bool>,
+    candidates: Vec<Point2<f64>>,
     added: Vec<Point2<f64>>,
     still_hidden: Vec<Seen>,
 }
@@ -189,7 +205,8 @@ impl ScanMemory {
     /// Forgets every earlier scan (a new episode).
     pub(crate) fn forget(&mut self) {
         self.previous_at = None;
-        self.previous.clear();
+        self.previous_high.clear();
+        self.previous_low.clear();
         self.hidden.clear();
     }
 
@@ -218,9 +235,8 @@ impl ScanMemory {
             let (dx, dy) = (q.x - px, q.y - py);
             Point2::new(c * dx + s * dy, -s * dx + c * dy)
         };
-        let measured = points.len().min(heights_m.len());
-        self.moved.clear();
-        self.moved.resize(measured, false);
+        let to_map = |p: &Point2<f64>| Point2::new(px + c * p.x - s * p.y, py + s * p.x + c * p.y);
+        let lidar_z = view.mount_m.z;
         self.added.clear();
         let follows = self.previous_at.is_some_and(|before| {
             before.episode_seed == stamp.episode_seed
@@ -230,77 +246,74 @@ impl ScanMemory {
         if !follows {
             self.hidden.clear();
         }
+        // This scan's points at or above the LiDAR, merged: the motion candidates now, the
+        // reference next time.
+        self.candidates.clear();
+        if config.predicts_motion() {
+            self.candidates.extend(
+                points
+                    .iter()
+                    .zip(heights_m)
+                    .filter(|&(_, &z)| z >= lidar_z)
+                    .map(|(p, _)| *p),
+            );
+            self.candidates.dedup_by_key(|p| merge_cell(p));
+        }
         if let Some(before) = self.previous_at
             && follows
             && config.predicts_motion()
         {
-            let dt_s = stamp.time_s - before.time_s;
-            let scan = (points.as_slice(), heights_m);
-            self.predict_motion(config, dt_s, view, scan, reach_m, &to_base);
+            self.predict_motion(config, stamp.time_s - before.time_s, reach_m, &to_base);
         }
         if follows && config.remembers_blind_spot() {
-            // Newest first, so the cap drops the oldest.
-            self.still_hidden.clear();
-            let reach2 = reach_m * reach_m;
-            for seen in self
-                .previous
-                .iter()
-                .filter(|p| !p.moved)
-                .chain(self.hidden.iter())
-            {
-                if stamp.time_s - seen.seen_s > config.blind_memory_s
-                    || self.still_hidden.len() >= MAX_REMEMBERED
-                {
-                    continue;
-                }
-                let p = to_base(&seen.map);
-                if p.coords.norm_squared() <= reach2 && view.hides(&p, seen.z_m) {
-                    self.still_hidden.push(*seen);
-                    self.added.push(p);
-                }
-            }
-            std::mem::swap(&mut self.hidden, &mut self.still_hidden);
+            self.remember_hidden(config, stamp.time_s, view, reach_m, &to_base);
         }
         // Remember this scan's measured points (not what was added), map frame.
-        self.previous.clear();
-        self.previous
-            .extend(
+        self.previous_high.clear();
+        self.previous_high
+            .extend(self.candidates.iter().map(to_map));
+        self.previous_low.clear();
+        if config.remembers_blind_spot() {
+            self.previous_low.extend(
                 points
                     .iter()
                     .zip(heights_m)
-                    .zip(&self.moved)
-                    .map(|((p, &z_m), &moved)| Seen {
-                        map: Point2::new(px + c * p.x - s * p.y, py + s * p.x + c * p.y),
+                    .filter(|&(_, &z)| z < lidar_z)
+                    .map(|(p, &z_m)| Seen {
+                        map: to_map(p),
                         z_m,
                         seen_s: stamp.time_s,
-                        moved,
                     }),
             );
+            self.previous_low.dedup_by_key(|seen| merge_cell(&seen.map));
+        }
         self.previous_at = Some(stamp);
         points.extend_from_slice(&self.added);
     }
 
-    /// Marks the points of `points` (at `heights_m`) that moved in the `dt_s` since the
-    /// previous scan and adds their predicted positions to `self.added`. Only points at or above
-    /// the LiDAR are candidates (see the module docs).
+    /// Adds to `self.added` the predicted positions of the candidates that moved in the `dt_s`
+    /// since the previous scan (see the module docs).
     fn predict_motion(
         &mut self,
         config: &ShieldConfig,
         dt_s: f64,
-        view: &LidarView,
-        (points, heights_m): (&[Point2<f64>], &[f64]),
         reach_m: f64,
         to_base: &impl Fn(&Point2<f64>) -> Point2<f64>,
     ) {
         let max_step_m = config.max_speed_m_s * dt_s;
         self.previous_here.clear();
         self.previous_here
-            .extend(self.previous.iter().map(|q| to_base(&q.map)));
+            .extend(self.previous_high.iter().map(to_base));
         self.grid.build(&self.previous_here, reach_m + max_step_m);
-        let still2 = config.still_tolerance_m * config.still_tolerance_m;
-        let max2 = max_step_m * max_step_m;
-        for ((p, &z_m), moved) in points.iter().zip(heights_m).zip(self.moved.iter_mut()) {
-            if z_m < view.mount_m.z {
+        let still = config.still_tolerance_m;
+        let (still2, max2) = (still * still, max_step_m * max_step_m);
+        for p in &self.candidates {
+            // Most points are still: look next to them first, then out to the largest step.
+            if self.grid.any_in(
+                (p.x - still, p.x + still),
+                (p.y - still, p.y + still),
+                |q| (p - q).norm_squared() <= still2,
+            ) {
                 continue;
             }
             let mut nearest: Option<(f64, Point2<f64>)> = None;
@@ -312,15 +325,13 @@ impl ScanMemory {
                     if nearest.is_none_or(|(best, _)| d2 < best) {
                         nearest = Some((d2, *q));
                     }
-                    // Stop early once the point is known to be still.
-                    d2 <= still2
+                    false
                 },
             );
             let Some((d2, q)) = nearest else { continue };
             if d2 <= still2 || d2 > max2 {
                 continue;
             }
-            *moved = true;
             let velocity = (p - q) / dt_s;
             let ahead_m = velocity.norm() * config.lookahead_s;
             let n = (ahead_m / PREDICTION_SPACING_M).ceil() as usize;
@@ -329,6 +340,49 @@ impl ScanMemory {
                 self.added.push(p + velocity * t);
             }
         }
+    }
+
+    /// Keeps the previous scan's low points and the remembered ones that are hidden below the
+    /// lowest beam from the current pose, within `reach_m` and `blind_memory_s`, merged (the
+    /// newest of a cell kept, the newest [`MAX_REMEMBERED`] in all), and adds them to
+    /// `self.added`.
+    fn remember_hidden(
+        &mut self,
+        config: &ShieldConfig,
+        now_s: f64,
+        view: &LidarView,
+        reach_m: f64,
+        to_base: &impl Fn(&Point2<f64>) -> Point2<f64>,
+    ) {
+        let reach2 = reach_m * reach_m;
+        self.still_hidden.clear();
+        self.still_hidden
+            .extend(
+                self.previous_low
+                    .iter()
+                    .chain(self.hidden.iter())
+                    .filter(|seen| {
+                        let p = to_base(&seen.map);
+                        now_s - seen.seen_s <= config.blind_memory_s
+                            && p.coords.norm_squared() <= reach2
+                            && view.hides(&p, seen.z_m)
+                    }),
+            );
+        // Newest first within a cell, then one per cell; newest first overall for the cap.
+        self.still_hidden.sort_unstable_by(|a, b| {
+            merge_cell(&a.map)
+                .cmp(&merge_cell(&b.map))
+                .then(b.seen_s.total_cmp(&a.seen_s))
+        });
+        self.still_hidden.dedup_by_key(|seen| merge_cell(&seen.map));
+        if self.still_hidden.len() > MAX_REMEMBERED {
+            self.still_hidden
+                .sort_unstable_by(|a, b| b.seen_s.total_cmp(&a.seen_s));
+            self.still_hidden.truncate(MAX_REMEMBERED);
+        }
+        std::mem::swap(&mut self.hidden, &mut self.still_hidden);
+        self.added
+            .extend(self.hidden.iter().map(|seen| to_base(&seen.map)));
     }
 }
 
