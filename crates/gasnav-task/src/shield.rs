@@ -240,7 +240,9 @@ impl FootprintGuard {
     /// previous observed scan, and still points now below the lowest beam).
     pub fn observe(&mut self, input: &PolicyInput<'_>) {
         let band = (self.config.band_min_m, self.config.band_max_m);
-        let reach_m = self.reach_m(input.robot) + self.memory_config.max_extrapolation_m();
+        // Points a little beyond reach can move into it: the memory sees those too.
+        let check_reach_m = self.reach_m(input.robot);
+        let reach_m = check_reach_m + self.memory_config.max_extrapolation_m();
         let reach2 = reach_m * reach_m;
         let t = input.lidar_mount.translation.vector;
         self.near_points.clear();
@@ -266,7 +268,12 @@ impl FootprintGuard {
                 reach_m,
             );
         }
-        self.grid.build(&self.near_points, reach_m);
+        if reach_m > check_reach_m {
+            let check2 = check_reach_m * check_reach_m;
+            self.near_points
+                .retain(|p| p.coords.norm_squared() <= check2);
+        }
+        self.grid.build(&self.near_points, check_reach_m);
     }
 
     /// What to execute instead of `wanted` in the state of `input` (its scan is observed): the
