@@ -57,6 +57,9 @@ struct Args {
     /// beam, s (default 10; 0 = no blind-spot memory; not in the paper).
     #[arg(long)]
     shield_memory_s: Option<f64>,
+    /// The safety shield's fallback margin, m (default 0.005; 0 = session 3's).
+    #[arg(long)]
+    shield_fallback_margin_m: Option<f64>,
     /// Lower bound on GFOA's Eq. 1 step, m (default: gasnav-task's 0.3 m; 0 = the paper's step).
     #[arg(long)]
     gfoa_min_step_m: Option<f64>,
@@ -129,6 +132,9 @@ fn main() -> Result<()> {
         }
         if let Some(s) = args.shield_memory_s {
             config.shield.blind_memory_s = s;
+        }
+        if let Some(m) = args.shield_fallback_margin_m {
+            config.shield.fallback_margin_m = m;
         }
         if let (Some(m), ExpertConfig::Gfoa(g)) =
             (args.gfoa_min_step_m, &mut config.guidance.expert)

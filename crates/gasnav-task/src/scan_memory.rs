@@ -28,7 +28,8 @@
 //! is dropped (the current scan has it if it is still there). Only points below the LiDAR can
 //! hide there, and those are never motion candidates.
 //!
-//! The guard treats predicted and remembered points as obstacle points. Not part of the paper
+//! The guard treats predicted and remembered points as obstacle points. `ShieldConfig` also holds
+//! the shield's second-pass margin (`fallback_margin_m`). Not part of the paper
 //! (docs/decisions.md has the measurements).
 
 use crate::error::{Result, TaskError};
@@ -48,9 +49,10 @@ const HIDDEN_SLACK_M: f64 = 0.01;
 /// Most points the blind-spot memory holds (the newest are kept).
 const MAX_REMEMBERED: usize = 8192;
 
-/// What the safety shield remembers between scans (see the module docs). [`ShieldConfig::STILL_SCAN`]
-/// turns both parts off: the check then sees the current scan only, as the Tradition baseline's
-/// does.
+/// What the safety shield adds to Tradition's swept-footprint check: what it remembers between
+/// scans (see the module docs) and its second-pass margin. [`ShieldConfig::STILL_SCAN`] turns
+/// all of it off: the check then sees the current scan only and falls back to no margin, as the
+/// Tradition baseline's does.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ShieldConfig {
@@ -65,6 +67,12 @@ pub struct ShieldConfig {
     /// How long a still point that dropped below the lowest beam is remembered, s (0 = no
     /// blind-spot memory).
     pub blind_memory_s: f64,
+    /// Margin of the check's second pass, m: when no candidate is safe with the full
+    /// `safety_margin_m`, the first that is safe with this one is taken (a robot parked next to
+    /// a box must still be able to turn away). Above 0 because the scan samples a surface every
+    /// few millimetres, and a footprint that passes within a millimetre of the samples can touch
+    /// the surface between them.
+    pub fallback_margin_m: f64,
 }
 
 impl ShieldConfig {
@@ -74,6 +82,7 @@ impl ShieldConfig {
         still_tolerance_m: 0.02,
         max_speed_m_s: 0.3,
         blind_memory_s: 0.0,
+        fallback_margin_m: 0.0,
     };
 
     /// `true` when moved points are extrapolated.
@@ -98,6 +107,7 @@ impl ShieldConfig {
             ("shield.still_tolerance_m", self.still_tolerance_m),
             ("shield.max_speed_m_s", self.max_speed_m_s),
             ("shield.blind_memory_s", self.blind_memory_s),
+            ("shield.fallback_margin_m", self.fallback_margin_m),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(TaskError::InvalidConfig {
@@ -127,6 +137,7 @@ impl Default for ShieldConfig {
         Self {
             lookahead_s: 0.5,
             blind_memory_s: 10.0,
+            fallback_margin_m: 0.005,
             ..Self::STILL_SCAN
         }
     }
@@ -606,6 +617,10 @@ mod tests {
             },
             ShieldConfig {
                 blind_memory_s: -1.0,
+                ..ShieldConfig::default()
+            },
+            ShieldConfig {
+                fallback_margin_m: f64::NAN,
                 ..ShieldConfig::default()
             },
         ] {

@@ -151,6 +151,19 @@ fn sweep_poses(
     })
 }
 
+/// The first of `candidates` that passes `safe` with the first margin that any passes with, else
+/// `Stop`.
+fn first_passing(
+    candidates: &[Action],
+    margins: &[f64],
+    safe: impl Fn(Action, f64) -> bool,
+) -> Action {
+    margins
+        .iter()
+        .find_map(|&m| candidates.iter().copied().find(|&a| safe(a, m)))
+        .unwrap_or(Action::Stop)
+}
+
 /// A scan point (`velodyne` frame) in the `base_footprint` frame of a LiDAR mounted at
 /// `mount_m`, `(x, y, z)`, if its height lies in `[band_min_m, band_max_m]`.
 pub(crate) fn band_point(
@@ -303,15 +316,16 @@ impl FootprintGuard {
     }
 
     /// The first of `candidates` that is safe with the margin, else the first that is safe
-    /// without it (a robot parked next to a box must still be able to turn away), else `Stop`.
+    /// with [`ShieldConfig::fallback_margin_m`] (a robot parked next to a box must still be
+    /// able to turn away), else `Stop`.
     #[must_use]
     pub fn first_safe(&self, candidates: &[Action], robot: &RobotModel) -> Action {
-        for margin in [self.config.safety_margin_m, 0.0] {
-            if let Some(&action) = candidates.iter().find(|&&a| self.is_safe(a, robot, margin)) {
-                return action;
-            }
-        }
-        Action::Stop
+        let margins = [
+            self.config.safety_margin_m,
+            self.memory_config.fallback_margin_m,
+            0.0,
+        ];
+        first_passing(candidates, &margins, |a, m| self.is_safe(a, robot, m))
     }
 
     /// `true` when the footprint grown by `m`, driven by `action` from `start` for `horizon_s`,
@@ -589,6 +603,32 @@ mod tests {
             guard.safe_action(&input(&info, &post, &mount, &robot), Action::Stop),
             Action::Stop
         );
+    }
+
+    #[test]
+    fn the_fallback_margin_prefers_an_action_that_keeps_a_few_millimetres() {
+        use Action::{Forward, Stop, TurnLeft};
+        // Forward clears the scan only with no margin, TurnLeft with up to 5 mm, nothing with
+        // the full 3 cm.
+        let safe = |a: Action, m: f64| match a {
+            Forward => m <= 0.0,
+            TurnLeft => m <= 0.005,
+            _ => false,
+        };
+        assert_eq!(
+            first_passing(&[Forward, TurnLeft], &[0.03, 0.0], safe),
+            Forward
+        );
+        assert_eq!(
+            first_passing(&[Forward, TurnLeft], &[0.03, 0.005, 0.0], safe),
+            TurnLeft
+        );
+        assert_eq!(
+            first_passing(&[Forward], &[0.03, 0.005, 0.0], safe),
+            Forward
+        );
+        assert_eq!(first_passing(&[Stop], &[0.03, 0.005, 0.0], safe), Stop);
+        assert_eq!(first_passing(&[TurnLeft], &[0.03], safe), Stop);
     }
 
     #[test]

@@ -15,6 +15,7 @@
 
 use crate::error::Result;
 use crate::policy::{Policy, PolicyInput, steer_toward};
+use crate::scan_memory::ShieldConfig;
 use crate::shield::{FootprintGuard, band_point};
 use crate::vfh::{Vfh, VfhConfig, VfhDecision};
 use gasnav_sim::Action;
@@ -47,7 +48,8 @@ impl TraditionPolicy {
     /// [`TaskError::InvalidConfig`](crate::TaskError::InvalidConfig) for a bad `config`.
     pub fn new(config: VfhConfig) -> Result<Self> {
         Ok(Self {
-            guard: FootprintGuard::new(&config)?,
+            // The paper's baseline checks the current scan only.
+            guard: FootprintGuard::new(&config)?.with_memory(ShieldConfig::STILL_SCAN)?,
             vfh: Vfh::new(config)?,
             align_tolerance_rad: 0.15,
             last: None,
