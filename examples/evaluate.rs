@@ -49,17 +49,9 @@ struct Args {
     /// LiDAR azimuth columns override (default 1800).
     #[arg(long)]
     lidar_columns: Option<usize>,
-    /// How far ahead the safety shield (`+shield`) extrapolates obstacles that moved since the
-    /// previous scan, s (default 0.5; 0 = no motion prediction; not in the paper).
-    #[arg(long)]
-    shield_lookahead_s: Option<f64>,
-    /// How long the safety shield remembers still points that dropped below the LiDAR's lowest
-    /// beam, s (default 10; 0 = no blind-spot memory; not in the paper).
-    #[arg(long)]
-    shield_memory_s: Option<f64>,
-    /// The safety shield's fallback margin, m (default 0.005; 0 = session 3's).
-    #[arg(long)]
-    shield_fallback_margin_m: Option<f64>,
+    /// The safety shield's settings (`+shield`; not in the paper).
+    #[command(flatten)]
+    shield: common::ShieldArgs,
     /// Lower bound on GFOA's Eq. 1 step, m (default: gasnav-task's 0.3 m; 0 = the paper's step).
     #[arg(long)]
     gfoa_min_step_m: Option<f64>,
@@ -127,15 +119,7 @@ fn main() -> Result<()> {
         if let Some(c) = args.lidar_columns {
             config.lidar.columns = c;
         }
-        if let Some(s) = args.shield_lookahead_s {
-            config.shield.lookahead_s = s;
-        }
-        if let Some(s) = args.shield_memory_s {
-            config.shield.blind_memory_s = s;
-        }
-        if let Some(m) = args.shield_fallback_margin_m {
-            config.shield.fallback_margin_m = m;
-        }
+        args.shield.apply(&mut config.shield);
         if let (Some(m), ExpertConfig::Gfoa(g)) =
             (args.gfoa_min_step_m, &mut config.guidance.expert)
         {

@@ -50,14 +50,9 @@ struct Args {
     /// LiDAR azimuth columns override (default 1800).
     #[arg(long)]
     lidar_columns: Option<usize>,
-    /// How far ahead the safety shield (`+shield`) extrapolates obstacles that moved since the
-    /// previous scan, s (default 0.5; 0 = no motion prediction; not in the paper).
-    #[arg(long)]
-    shield_lookahead_s: Option<f64>,
-    /// How long the safety shield remembers still points that dropped below the LiDAR's lowest
-    /// beam, s (default 10; 0 = no blind-spot memory; not in the paper).
-    #[arg(long)]
-    shield_memory_s: Option<f64>,
+    /// The safety shield's settings (`+shield`; not in the paper).
+    #[command(flatten)]
+    shield: common::ShieldArgs,
     /// Output directory for search.mcap and search.png.
     #[arg(long, default_value = "out/search")]
     out: PathBuf,
@@ -89,12 +84,7 @@ fn main() -> Result<()> {
     if let Some(c) = args.lidar_columns {
         config.lidar.columns = c;
     }
-    if let Some(s) = args.shield_lookahead_s {
-        config.shield.lookahead_s = s;
-    }
-    if let Some(s) = args.shield_memory_s {
-        config.shield.blind_memory_s = s;
-    }
+    args.shield.apply(&mut config.shield);
     let (method, checkpoint) = match common::base_method(&args.method) {
         // The shipped policy behind the safety shield: the shield ends the policy's collisions
         // and raises its success rate in every Table III row (docs/results.md).

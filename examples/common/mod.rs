@@ -8,7 +8,7 @@ use gasnav::sac::{ActionSelection, Environment, NetworkConfig};
 use gasnav::sim::{ObstacleShape, World};
 use gasnav::task::{
     EpisodeOutcome, FootprintGuard, GasSearchEnv, GreedyPolicy, Policy, RandomPolicy, SacPolicy,
-    Shielded, TaskConfig, TraditionPolicy,
+    ShieldConfig, Shielded, TaskConfig, TraditionPolicy,
 };
 use nalgebra::{Point2, Point3, Vector3};
 use std::path::{Path, PathBuf};
@@ -66,6 +66,35 @@ pub(crate) fn with_policy_images(mut config: TaskConfig, dir: Option<&Path>) -> 
         config.image = TaskConfig::from_toml_file(&dir.join("task.toml"))?.image;
     }
     Ok(config)
+}
+
+/// The safety shield's settings on the command line (`gasnav_task::ShieldConfig`; unset flags
+/// keep the task's).
+#[derive(clap::Args, Debug, Clone, Default)]
+pub(crate) struct ShieldArgs {
+    /// How far ahead the safety shield extrapolates obstacles that moved since the previous
+    /// scan, s (default 0.5; 0 = no motion prediction).
+    #[arg(long)]
+    shield_lookahead_s: Option<f64>,
+    /// How long the safety shield remembers still points that dropped below the LiDAR's lowest
+    /// beam, s (default 10; 0 = no blind-spot memory).
+    #[arg(long)]
+    shield_memory_s: Option<f64>,
+    /// The margin of the safety shield's second pass, m (default 0.005; 0 with the other two at 0
+    /// = the session-3 shield).
+    #[arg(long)]
+    shield_fallback_margin_m: Option<f64>,
+}
+
+impl ShieldArgs {
+    /// Sets the given flags in `shield`.
+    pub(crate) fn apply(&self, shield: &mut ShieldConfig) {
+        shield.lookahead_s = self.shield_lookahead_s.unwrap_or(shield.lookahead_s);
+        shield.blind_memory_s = self.shield_memory_s.unwrap_or(shield.blind_memory_s);
+        shield.fallback_margin_m = self
+            .shield_fallback_margin_m
+            .unwrap_or(shield.fallback_margin_m);
+    }
 }
 
 /// Suffix of a method name that puts gasnav-task's swept-footprint safety shield

@@ -644,5 +644,8 @@ mod tests {
         assert_eq!(off.max_extrapolation_m(), 0.0);
         let bad_toml = crate::TaskConfig::from_toml_str("[shield]\nlookahead_s = -2.0\n");
         assert!(bad_toml.is_err());
+        let off = crate::TaskConfig::from_toml_str("[shield]\nlookahead_s = 0.0\n").unwrap();
+        assert!(!off.shield.predicts_motion() && off.shield.remembers_blind_spot());
+        assert!(crate::TaskConfig::from_toml_str("[shield]\nlookahead = 1.0\n").is_err());
     }
 }
