@@ -763,7 +763,7 @@ fn main() -> Result<()> {
         .shield_penalty
         .map(|p| -> Result<TrainingShield> {
             Ok(TrainingShield {
-                guard: FootprintGuard::new(&eval_task.vfh)?.with_memory(eval_task.shield)?,
+                guard: FootprintGuard::new(&eval_task.vfh)?.with_shield(eval_task.shield)?,
                 penalty: p as f32,
             })
         })
@@ -924,7 +924,7 @@ fn main() -> Result<()> {
                     Ok(if shielded_eval {
                         Box::new(Shielded::with_guard(
                             policy,
-                            FootprintGuard::new(&eval_task.vfh)?.with_memory(eval_task.shield)?,
+                            FootprintGuard::new(&eval_task.vfh)?.with_shield(eval_task.shield)?,
                         ))
                     } else {
                         Box::new(policy)

@@ -121,7 +121,7 @@ pub(crate) fn make_policy(
     } else {
         Box::new(Shielded::with_guard(
             policy,
-            FootprintGuard::new(&config.vfh)?.with_memory(config.shield)?,
+            FootprintGuard::new(&config.vfh)?.with_shield(config.shield)?,
         ))
     })
 }

@@ -522,7 +522,7 @@ fn cpu_probe(_c: &mut Criterion) {
         ] {
             let guard = FootprintGuard::new(&config.vfh)
                 .unwrap()
-                .with_memory(memory)
+                .with_shield(memory)
                 .unwrap();
             let mut shield = Shielded::with_guard(GreedyPolicy::default(), guard);
             let mut replay = states.iter().cycle();

@@ -575,7 +575,7 @@ mod tests {
         let vfh = VfhConfig::default();
         let mut still = FootprintGuard::new(&vfh)
             .unwrap()
-            .with_memory(ShieldConfig::STILL_SCAN)
+            .with_shield(ShieldConfig::STILL_SCAN)
             .unwrap();
         let mut predicting = FootprintGuard::new(&vfh).unwrap();
         // 0.2 m/s toward the robot.
@@ -633,7 +633,7 @@ mod tests {
         assert!(
             FootprintGuard::new(&vfh)
                 .unwrap()
-                .with_memory(ShieldConfig {
+                .with_shield(ShieldConfig {
                     lookahead_s: -1.0,
                     ..ShieldConfig::default()
                 })

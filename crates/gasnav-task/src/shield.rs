@@ -13,8 +13,11 @@
 //! [`Shielded`] is not part of the paper: the paper's integrated policy has no safety layer. It
 //! lets a learned policy be compared with and without one (docs/decisions.md): the shield takes
 //! the wrapped policy's ranking of the four actions ([`Policy::rank`]) and executes the first
-//! that is safe with the margin, else the first that is safe without it, else `Stop`. `Stop`
-//! is tried only when the policy itself chose it.
+//! that is safe with the margin, else the first that is safe with a 5 mm margin, else with
+//! none, else `Stop`. `Stop` is tried only when the policy itself chose it. The shield's check
+//! also sees what its [`ShieldConfig`] remembers between scans (moving obstacles extrapolated,
+//! low ones below the lowest beam; `scan_memory.rs`); Tradition's sees the current scan
+//! ([`ShieldConfig::STILL_SCAN`]).
 
 use crate::error::Result;
 use crate::policy::{Policy, PolicyInput};
@@ -189,8 +192,8 @@ pub struct FootprintGuard {
     grid: PointGrid,
     /// Heights of the measured near points, m (scratch of [`FootprintGuard::observe`]).
     near_heights: Vec<f64>,
-    /// What [`FootprintGuard::observe`] remembers between scans.
-    memory_config: ShieldConfig,
+    /// What the shield adds to the check: its scan memory and second-pass margin.
+    shield: ShieldConfig,
     memory: ScanMemory,
 }
 
@@ -208,27 +211,27 @@ impl FootprintGuard {
             near_points: Vec::new(),
             grid: PointGrid::default(),
             near_heights: Vec::new(),
-            memory_config: ShieldConfig::default(),
+            shield: ShieldConfig::default(),
             memory: ScanMemory::default(),
         })
     }
 
-    /// This guard with `memory` ([`ShieldConfig::STILL_SCAN`] for a check of the current scan
-    /// only).
+    /// This guard with `shield` ([`ShieldConfig::STILL_SCAN`] for Tradition's check: the current
+    /// scan only, no second-pass margin).
     ///
     /// # Errors
-    /// [`TaskError::InvalidConfig`](crate::TaskError::InvalidConfig) for a bad `memory`.
-    pub fn with_memory(mut self, memory: ShieldConfig) -> Result<Self> {
-        memory.validate()?;
-        self.memory_config = memory;
+    /// [`TaskError::InvalidConfig`](crate::TaskError::InvalidConfig) for a bad `shield`.
+    pub fn with_shield(mut self, shield: ShieldConfig) -> Result<Self> {
+        shield.validate()?;
+        self.shield = shield;
         self.memory.forget();
         Ok(self)
     }
 
-    /// What [`FootprintGuard::observe`] remembers between scans.
+    /// What the shield adds to the check (scan memory, second-pass margin).
     #[must_use]
-    pub const fn memory(&self) -> &ShieldConfig {
-        &self.memory_config
+    pub const fn shield(&self) -> &ShieldConfig {
+        &self.shield
     }
 
     /// Forgets earlier scans (call at a new episode; a scan that does not follow the previous
@@ -255,7 +258,7 @@ impl FootprintGuard {
         let band = (self.config.band_min_m, self.config.band_max_m);
         // Points a little beyond reach can move into it: the memory sees those too.
         let check_reach_m = self.reach_m(input.robot);
-        let reach_m = check_reach_m + self.memory_config.max_extrapolation_m();
+        let reach_m = check_reach_m + self.shield.max_extrapolation_m();
         let reach2 = reach_m * reach_m;
         let t = input.lidar_mount.translation.vector;
         self.near_points.clear();
@@ -266,7 +269,7 @@ impl FootprintGuard {
                 self.near_heights.push(z);
             }
         }
-        let c = &self.memory_config;
+        let c = &self.shield;
         if c.predicts_motion() || c.remembers_blind_spot() {
             let view = LidarView {
                 mount_m: t,
@@ -316,13 +319,13 @@ impl FootprintGuard {
     }
 
     /// The first of `candidates` that is safe with the margin, else the first that is safe
-    /// with [`ShieldConfig::fallback_margin_m`] (a robot parked next to a box must still be
-    /// able to turn away), else `Stop`.
+    /// with [`ShieldConfig::fallback_margin_m`], else the first that is safe with none (a robot
+    /// parked next to a box must still be able to turn away), else `Stop`.
     #[must_use]
     pub fn first_safe(&self, candidates: &[Action], robot: &RobotModel) -> Action {
         let margins = [
             self.config.safety_margin_m,
-            self.memory_config.fallback_margin_m,
+            self.shield.fallback_margin_m,
             0.0,
         ];
         first_passing(candidates, &margins, |a, m| self.is_safe(a, robot, m))
@@ -430,12 +433,11 @@ impl<P: Policy> Shielded<P> {
         Ok(Self::with_guard(inner, FootprintGuard::new(config)?))
     }
 
-    /// `inner` behind `guard` (e.g. one [`with_memory`](FootprintGuard::with_memory) set);
+    /// `inner` behind `guard` (e.g. one [`with_shield`](FootprintGuard::with_shield) set);
     /// named `"<inner>+shield"`.
     #[must_use]
-    pub fn with_guard(inner: P, guard: FootprintGuard) -> Self {
+    pub fn with_guard(inner: P, mut guard: FootprintGuard) -> Self {
         let name = format!("{}+shield", inner.name());
-        let mut guard = guard;
         guard.reset();
         Self {
             inner,

@@ -49,7 +49,7 @@ impl TraditionPolicy {
     pub fn new(config: VfhConfig) -> Result<Self> {
         Ok(Self {
             // The paper's baseline checks the current scan only.
-            guard: FootprintGuard::new(&config)?.with_memory(ShieldConfig::STILL_SCAN)?,
+            guard: FootprintGuard::new(&config)?.with_shield(ShieldConfig::STILL_SCAN)?,
             vfh: Vfh::new(config)?,
             align_tolerance_rad: 0.15,
             last: None,
