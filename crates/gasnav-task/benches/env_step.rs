@@ -31,7 +31,7 @@ use gasnav_sac::Environment;
 use gasnav_sim::{FastCaster, LidarCaster, LidarScan, RobotModel, Scene, World};
 use gasnav_task::{
     FootprintGuard, GasSearchEnv, GreedyPolicy, Policy, PolicyInput, ShieldConfig, Shielded,
-    TraditionPolicy, evaluation_seed, preset_config,
+    TaskConfig, TraditionPolicy, evaluation_seed, preset_config,
 };
 use nalgebra::{Point2, Point3};
 use rand::SeedableRng;
@@ -485,65 +485,72 @@ fn cpu_probe(_c: &mut Criterion) {
         );
         // The shield on up to 40 consecutive states of one Tradition-driven episode, replayed
         // in order (so the scan memory compares each scan with the one before), with and
-        // without its memory.
-        let mut states = Vec::new();
-        let mut driver = TraditionPolicy::new(config.vfh.clone()).unwrap();
-        env.reset(evaluation_seed(0, 2)).unwrap();
-        for _ in 0..40 {
-            states.push((env.info().clone(), env.scan_points().to_vec()));
-            let action = driver.act(&PolicyInput::from_env(&env).unwrap()).unwrap();
-            if env.step(action.index()).unwrap().done() {
-                break;
-            }
+        // without its memory, at the preset's 1800 columns and the evaluations' 360.
+        for columns in [config.lidar.columns, 360] {
+            let mut config = config.clone();
+            config.lidar.columns = columns;
+            shield_replay_probe(name, &config, &report);
         }
-        for (label, memory) in [
-            (
-                "safety shield, consecutive scans, still scan",
-                ShieldConfig::STILL_SCAN,
-            ),
-            (
-                "safety shield, consecutive scans, motion prediction only",
-                ShieldConfig {
-                    blind_memory_s: 0.0,
-                    ..ShieldConfig::default()
-                },
-            ),
-            (
-                "safety shield, consecutive scans, blind-spot memory only",
-                ShieldConfig {
-                    lookahead_s: 0.0,
-                    ..ShieldConfig::default()
-                },
-            ),
-            (
-                "safety shield, consecutive scans, scan memory (default)",
-                ShieldConfig::default(),
-            ),
-        ] {
-            let guard = FootprintGuard::new(&config.vfh)
-                .unwrap()
-                .with_shield(memory)
-                .unwrap();
-            let mut shield = Shielded::with_guard(GreedyPolicy::default(), guard);
-            let mut replay = states.iter().cycle();
-            report(
-                name,
-                label,
-                cpu_us_per_call(0.5, || {
-                    let (info, scan) = replay.next().unwrap();
-                    let input = PolicyInput {
-                        frame: env.frame(),
-                        spec: env.spec(),
-                        info,
-                        scan,
-                        lidar_mount: env.lidar_mount(),
-                        robot: env.robot(),
-                        lidar: &config.lidar,
-                    };
-                    black_box(shield.act(&input).unwrap());
-                }),
-            );
+    }
+}
+
+/// `cpu_probe`'s shield lines over consecutive states of one episode of `config`.
+fn shield_replay_probe(name: &str, config: &TaskConfig, report: &impl Fn(&str, &str, Option<f64>)) {
+    let mut env = GasSearchEnv::new(config.clone()).unwrap();
+    let mut states = Vec::new();
+    let mut driver = TraditionPolicy::new(config.vfh.clone()).unwrap();
+    env.reset(evaluation_seed(0, 2)).unwrap();
+    for _ in 0..40 {
+        states.push((env.info().clone(), env.scan_points().to_vec()));
+        let action = driver.act(&PolicyInput::from_env(&env).unwrap()).unwrap();
+        if env.step(action.index()).unwrap().done() {
+            break;
         }
+    }
+    for (label, memory) in [
+        ("still scan", ShieldConfig::STILL_SCAN),
+        (
+            "motion prediction only",
+            ShieldConfig {
+                blind_memory_s: 0.0,
+                ..ShieldConfig::default()
+            },
+        ),
+        (
+            "blind-spot memory only",
+            ShieldConfig {
+                lookahead_s: 0.0,
+                ..ShieldConfig::default()
+            },
+        ),
+        ("scan memory (default)", ShieldConfig::default()),
+    ] {
+        let guard = FootprintGuard::new(&config.vfh)
+            .unwrap()
+            .with_shield(memory)
+            .unwrap();
+        let mut shield = Shielded::with_guard(GreedyPolicy::default(), guard);
+        let mut replay = states.iter().cycle();
+        report(
+            name,
+            &format!(
+                "safety shield, consecutive scans, {} columns, {label}",
+                config.lidar.columns
+            ),
+            cpu_us_per_call(0.5, || {
+                let (info, scan) = replay.next().unwrap();
+                let input = PolicyInput {
+                    frame: env.frame(),
+                    spec: env.spec(),
+                    info,
+                    scan,
+                    lidar_mount: env.lidar_mount(),
+                    robot: env.robot(),
+                    lidar: &config.lidar,
+                };
+                black_box(shield.act(&input).unwrap());
+            }),
+        );
     }
 }
 
