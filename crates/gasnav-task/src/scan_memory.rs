@@ -240,21 +240,21 @@ impl ScanMemory {
             step: info.step,
             time_s: info.time_s,
         };
-        let (s, c) = info.pose.yaw_rad.sin_cos();
-        let (px, py) = (info.pose.x_m, info.pose.y_m);
-        let to_base = |q: &Point2<f64>| {
-            let (dx, dy) = (q.x - px, q.y - py);
-            Point2::new(c * dx + s * dy, -s * dx + c * dy)
-        };
-        let to_map = |p: &Point2<f64>| Point2::new(px + c * p.x - s * p.y, py + s * p.x + c * p.y);
+        let map_from_base = info.pose.to_isometry2();
+        let to_base = |q: &Point2<f64>| map_from_base.inverse_transform_point(q);
+        let to_map = |p: &Point2<f64>| map_from_base * p;
         let lidar_z = view.mount_m.z;
         self.added.clear();
-        let follows = self.previous_at.is_some_and(|before| {
-            before.episode_seed == stamp.episode_seed
-                && before.step.checked_add(1) == Some(stamp.step)
-                && stamp.time_s > before.time_s
-        });
-        if !follows {
+        // Time since the previous scan, if it is this episode's previous step.
+        let dt_s = self
+            .previous_at
+            .filter(|before| {
+                before.episode_seed == stamp.episode_seed
+                    && before.step.checked_add(1) == Some(stamp.step)
+                    && stamp.time_s > before.time_s
+            })
+            .map(|before| stamp.time_s - before.time_s);
+        if dt_s.is_none() {
             self.hidden.clear();
         }
         // This scan's points at or above the LiDAR, merged: the motion candidates now, the
@@ -270,14 +270,13 @@ impl ScanMemory {
             );
             self.candidates.dedup_by_key(|p| merge_cell(p));
         }
-        if let Some(before) = self.previous_at
-            && follows
-            && config.predicts_motion()
-        {
-            self.predict_motion(config, stamp.time_s - before.time_s, reach_m, &to_base);
-        }
-        if follows && config.remembers_blind_spot() {
-            self.remember_hidden(config, stamp.time_s, view, reach_m, &to_base);
+        if let Some(dt_s) = dt_s {
+            if config.predicts_motion() {
+                self.predict_motion(config, dt_s, reach_m, &to_base);
+            }
+            if config.remembers_blind_spot() {
+                self.remember_hidden(config, stamp.time_s, view, reach_m, &to_base);
+            }
         }
         // Remember this scan's measured points (not what was added), map frame.
         self.previous_high.clear();
@@ -442,13 +441,10 @@ mod tests {
         points: &[Point2<f64>],
         z_m: f64,
     ) -> Vec<Point2<f64>> {
-        let (s, c) = info.pose.yaw_rad.sin_cos();
+        let map_from_base = info.pose.to_isometry2();
         let mut all: Vec<_> = points
             .iter()
-            .map(|q| {
-                let (dx, dy) = (q.x - info.pose.x_m, q.y - info.pose.y_m);
-                Point2::new(c * dx + s * dy, -s * dx + c * dy)
-            })
+            .map(|q| map_from_base.inverse_transform_point(q))
             .collect();
         let heights = vec![z_m; all.len()];
         let measured = all.len();
