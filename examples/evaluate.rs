@@ -61,6 +61,10 @@ struct Args {
     /// Checkpoint directory for `raw` (default: the shipped `policies/raw/`).
     #[arg(long)]
     raw_checkpoint: Option<PathBuf>,
+    /// Sample the trained policy's actions from its distribution (seeded per episode) instead
+    /// of taking the likeliest (`sac`, `raw`; the tables in docs/results.md say which they use).
+    #[arg(long)]
+    sample_actions: bool,
     /// Run seeds one after another instead of in parallel.
     #[arg(long)]
     sequential: bool,
@@ -94,6 +98,7 @@ fn main() -> Result<()> {
         .raw_checkpoint
         .clone()
         .or_else(common::shipped_raw_policy);
+    let selection = common::selection(args.sample_actions);
     let run = EvaluationConfig {
         seeds: args.seeds,
         episodes_per_seed: args.episodes,
@@ -119,7 +124,7 @@ fn main() -> Result<()> {
         if let Some(c) = args.lidar_columns {
             config.lidar.columns = c;
         }
-        args.shield.apply(&mut config.shield);
+        args.shield.apply(&mut config);
         if let (Some(m), ExpertConfig::Gfoa(g)) =
             (args.gfoa_min_step_m, &mut config.guidance.expert)
         {
@@ -145,12 +150,12 @@ fn main() -> Result<()> {
             let result = evaluate(
                 &cell_config,
                 || {
-                    common::make_policy(method, &cell_config, cell_checkpoint).map_err(|e| {
-                        gasnav::task::TaskError::Policy {
+                    common::make_policy(method, &cell_config, cell_checkpoint, selection).map_err(
+                        |e| gasnav::task::TaskError::Policy {
                             policy: method.clone(),
                             reason: format!("{e:#}"),
-                        }
-                    })
+                        },
+                    )
                 },
                 &run,
                 &|_| bar.inc(1),

@@ -53,6 +53,10 @@ struct Args {
     /// The safety shield's settings (`+shield`; not in the paper).
     #[command(flatten)]
     shield: common::ShieldArgs,
+    /// Sample the trained policy's actions from its distribution (seeded per episode) instead
+    /// of taking the likeliest (`sac`, `raw`; the tables in docs/results.md say which they use).
+    #[arg(long)]
+    sample_actions: bool,
     /// Output directory for search.mcap and search.png.
     #[arg(long, default_value = "out/search")]
     out: PathBuf,
@@ -84,7 +88,7 @@ fn main() -> Result<()> {
     if let Some(c) = args.lidar_columns {
         config.lidar.columns = c;
     }
-    args.shield.apply(&mut config.shield);
+    args.shield.apply(&mut config);
     let (method, checkpoint) = match common::base_method(&args.method) {
         // The shipped policy behind the safety shield: the shield ends the policy's collisions
         // and raises its success rate in every Table III row (docs/results.md).
@@ -101,7 +105,12 @@ fn main() -> Result<()> {
     if common::base_method(&method) == "sac" && args.config.is_none() {
         config = common::with_policy_images(config, checkpoint.as_deref())?;
     }
-    let mut policy = common::make_policy(&method, &config, checkpoint.as_deref())?;
+    let mut policy = common::make_policy(
+        &method,
+        &config,
+        checkpoint.as_deref(),
+        common::selection(args.sample_actions),
+    )?;
     common::say!(
         "method: {method}{}; preset: {}; guidance: {:?}",
         if common::base_method(&args.method) == "auto" {

@@ -82,6 +82,13 @@ struct TrainConfig {
     run: u64,
     /// Training scene preset (the paper: S_r 4x4 with 20 boxes).
     preset: String,
+    /// Smallest obstacle count of the training preset's scenes (`None` = the preset's count,
+    /// the paper). Not applied to the dynamic phase.
+    obstacles_min: Option<usize>,
+    /// Largest obstacle count: each training scene draws its count uniformly from
+    /// `obstacles_min..=obstacles_max` (a density mix, not in the paper; `None` = a fixed
+    /// count).
+    obstacles_max: Option<usize>,
     /// Phase 1 episodes: oracle guidance (the paper: 1500).
     phase1_episodes: u64,
     /// Phase 2 episodes: GFOA guidance (the paper: 500).
@@ -138,6 +145,8 @@ impl Default for TrainConfig {
             method: Method::Ours,
             run: 0,
             preset: "sr-4x4-20".to_owned(),
+            obstacles_min: None,
+            obstacles_max: None,
             phase1_episodes: 1500,
             phase2_episodes: 500,
             dynamic_episodes: 0,
@@ -199,6 +208,13 @@ struct Args {
     /// Training scene preset.
     #[arg(long)]
     preset: Option<String>,
+    /// Smallest obstacle count of the training scenes (default: the preset's).
+    #[arg(long)]
+    obstacles_min: Option<usize>,
+    /// Largest obstacle count: each training scene draws its count uniformly from
+    /// min..=max (a density mix; default: a fixed count).
+    #[arg(long)]
+    obstacles_max: Option<usize>,
     /// Master seed of the learner (network init, sampling).
     #[arg(long)]
     seed: Option<u64>,
@@ -348,6 +364,8 @@ impl Args {
         set!(self.checkpoint_every_s => c.checkpoint_every_s);
         set!(self.time_limit_min => c.time_limit_min);
         c.network = self.network.or(c.network);
+        c.obstacles_min = self.obstacles_min.or(c.obstacles_min);
+        c.obstacles_max = self.obstacles_max.or(c.obstacles_max);
         c.lidar_columns = self.lidar_columns.or(c.lidar_columns);
         c.guidance_normalisation_m = self.guidance_normalisation_m.or(c.guidance_normalisation_m);
         c.range_normalisation_m = self.range_normalisation_m.or(c.range_normalisation_m);
@@ -410,7 +428,21 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
         }
         t
     };
-    let train = Preset::by_name(&c.preset)?.config(TableMode::GasSearch);
+    let mut train = Preset::by_name(&c.preset)?.config(TableMode::GasSearch);
+    if let Some(n) = c.obstacles_min {
+        train.scene.obstacle_count = n;
+    }
+    train.scene.obstacle_count_max = c.obstacles_max;
+    train
+        .scene
+        .validate()
+        .context("the training scenes' obstacle range (obstacles_min / obstacles_max)")?;
+    if let Some(max) = c.obstacles_max {
+        train.name = format!(
+            "{} ({}..={max} obstacles)",
+            c.preset, train.scene.obstacle_count
+        );
+    }
     let dynamic = Preset::by_name(&c.dynamic_preset)?.config(TableMode::GasSearch);
     let list = match c.method {
         Method::Ours => vec![

@@ -8,7 +8,7 @@ use gasnav::sac::{ActionSelection, Environment, NetworkConfig};
 use gasnav::sim::{ObstacleShape, World};
 use gasnav::task::{
     EpisodeOutcome, FootprintGuard, GasSearchEnv, GreedyPolicy, Policy, RandomPolicy, SacPolicy,
-    ShieldConfig, Shielded, TaskConfig, TraditionPolicy,
+    Shielded, TaskConfig, TraditionPolicy,
 };
 use nalgebra::{Point2, Point3, Vector3};
 use std::path::{Path, PathBuf};
@@ -84,16 +84,22 @@ pub(crate) struct ShieldArgs {
     /// = the session-3 shield).
     #[arg(long)]
     shield_fallback_margin_m: Option<f64>,
+    /// Stop when no action passes the swept-footprint check, instead of taking one whose next
+    /// step alone is contact-free (the check before session 5; the shield and Tradition).
+    #[arg(long)]
+    no_step_fallback: bool,
 }
 
 impl ShieldArgs {
-    /// Sets the given flags in `shield`.
-    pub(crate) fn apply(&self, shield: &mut ShieldConfig) {
+    /// Sets the given flags in `config` (its shield and the swept-footprint check).
+    pub(crate) fn apply(&self, config: &mut TaskConfig) {
+        let shield = &mut config.shield;
         shield.lookahead_s = self.shield_lookahead_s.unwrap_or(shield.lookahead_s);
         shield.blind_memory_s = self.shield_memory_s.unwrap_or(shield.blind_memory_s);
         shield.fallback_margin_m = self
             .shield_fallback_margin_m
             .unwrap_or(shield.fallback_margin_m);
+        config.vfh.step_fallback &= !self.no_step_fallback;
     }
 }
 
@@ -106,6 +112,16 @@ pub(crate) fn base_method(method: &str) -> &str {
     method.strip_suffix(SHIELD_SUFFIX).unwrap_or(method)
 }
 
+/// The trained policies' action selection: a draw from the policy with `sample`, else the
+/// likeliest action.
+pub(crate) const fn selection(sample: bool) -> ActionSelection {
+    if sample {
+        ActionSelection::Sample
+    } else {
+        ActionSelection::Greedy
+    }
+}
+
 /// Builds the policy called `method` (`tradition`, `greedy`, `random`, or `sac` / `raw`, which
 /// load the actor from `checkpoint_dir`), behind the safety shield when the name ends in
 /// [`SHIELD_SUFFIX`].
@@ -113,9 +129,10 @@ pub(crate) fn make_policy(
     method: &str,
     config: &TaskConfig,
     checkpoint_dir: Option<&Path>,
+    selection: ActionSelection,
 ) -> Result<Box<dyn Policy + Send>> {
     let base = base_method(method);
-    let policy = make_base_policy(base, config, checkpoint_dir)?;
+    let policy = make_base_policy(base, config, checkpoint_dir, selection)?;
     Ok(if base == method {
         policy
     } else {
@@ -130,6 +147,7 @@ fn make_base_policy(
     method: &str,
     config: &TaskConfig,
     checkpoint_dir: Option<&Path>,
+    selection: ActionSelection,
 ) -> Result<Box<dyn Policy + Send>> {
     Ok(match method {
         "tradition" => Box::new(TraditionPolicy::new(config.vfh.clone())?),
@@ -148,7 +166,7 @@ fn make_base_policy(
                 &dir.join("actor.safetensors"),
                 &network,
                 spec,
-                ActionSelection::Greedy,
+                selection,
             )?)
         }
         other => bail!(

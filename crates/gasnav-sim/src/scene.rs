@@ -44,8 +44,12 @@ pub struct SceneConfig {
     pub room_size_y_m: f64,
     /// Wall and ceiling height (m).
     pub room_height_m: f64,
-    /// Number of obstacles (count).
+    /// Number of obstacles (count); the smallest number when `obstacle_count_max` is set.
     pub obstacle_count: usize,
+    /// When set, each scene draws its obstacle count uniformly from
+    /// `obstacle_count..=obstacle_count_max` (a density mix for training; count). `None` (the
+    /// paper's scenes) draws nothing, so fixed-count scenes do not change.
+    pub obstacle_count_max: Option<usize>,
     /// Whether boxes get a uniformly random yaw (otherwise axis-aligned).
     pub random_yaw: bool,
     /// Minimum footprint gap between obstacles (m).
@@ -81,6 +85,7 @@ impl Default for SceneConfig {
             room_size_y_m: 4.0,
             room_height_m: 2.5,
             obstacle_count: 20,
+            obstacle_count_max: None,
             random_yaw: true,
             obstacle_gap_m: 0.0,
             min_start_source_distance_m: 1.0,
@@ -200,6 +205,15 @@ impl SceneConfig {
                 return bad(field, 0.0, "must be at least 1");
             }
         }
+        if let Some(max) = self.obstacle_count_max
+            && max < self.obstacle_count
+        {
+            return bad(
+                "obstacle_count_max",
+                max as f64,
+                "must be >= obstacle_count",
+            );
+        }
         if self.room_size_x_m * self.room_size_y_m
             / (self.grid_resolution_m * self.grid_resolution_m)
             > 1.0e7
@@ -249,22 +263,27 @@ impl Scene {
             SceneKind::Mixed => 0.08,
         };
         let floor = config.room_size_x_m * config.room_size_y_m;
-        let demand = mean_area * config.obstacle_count as f64;
+        let most = config.obstacle_count_max.unwrap_or(config.obstacle_count);
+        let demand = mean_area * most as f64;
         if demand > config.max_fill_fraction * floor {
             return Err(SimError::SceneGeneration {
                 reason: format!(
-                    "{} obstacles need about {demand:.2} m^2, more than {:.0}% of the {floor:.2} m^2 floor",
-                    config.obstacle_count,
+                    "{most} obstacles need about {demand:.2} m^2, more than {:.0}% of the {floor:.2} m^2 floor",
                     100.0 * config.max_fill_fraction
                 ),
                 attempts: 0,
             });
         }
+        let count = if most > config.obstacle_count {
+            rng.random_range(config.obstacle_count..=most)
+        } else {
+            config.obstacle_count
+        };
         let mut last_reason = String::new();
-        let mut obstacles = Vec::with_capacity(config.obstacle_count);
+        let mut obstacles = Vec::with_capacity(count);
         for _attempt in 0..config.max_attempts {
             obstacles.clear();
-            if let Err(reason) = place_obstacles(config, &room, &mut rng, &mut obstacles) {
+            if let Err(reason) = place_obstacles(config, count, &room, &mut rng, &mut obstacles) {
                 last_reason = reason;
                 continue;
             }
@@ -370,11 +389,12 @@ fn draw_obstacle(config: &SceneConfig, room: &Room, rng: &mut ChaCha8Rng) -> Res
 
 fn place_obstacles(
     config: &SceneConfig,
+    count: usize,
     room: &Room,
     rng: &mut ChaCha8Rng,
     out: &mut Vec<Obstacle>,
 ) -> std::result::Result<(), String> {
-    for i in 0..config.obstacle_count {
+    for i in 0..count {
         let mut placed = false;
         for _ in 0..config.placement_tries {
             let o = draw_obstacle(config, room, rng).map_err(|e| e.to_string())?;
@@ -392,9 +412,8 @@ fn place_obstacles(
         }
         if !placed {
             return Err(format!(
-                "could not place obstacle {} of {} without overlap",
-                i + 1,
-                config.obstacle_count
+                "could not place obstacle {} of {count} without overlap",
+                i + 1
             ));
         }
     }
@@ -484,6 +503,51 @@ mod tests {
             .unwrap();
             assert!(grid.connected(&s.start.position(), &s.source));
         }
+    }
+
+    #[test]
+    fn obstacle_count_range_draws_every_count_and_leaves_fixed_scenes_alone() {
+        let fixed = SceneConfig::random(4.0, 20);
+        let ranged = SceneConfig {
+            obstacle_count: 10,
+            obstacle_count_max: Some(13),
+            ..fixed.clone()
+        };
+        let counts: std::collections::BTreeSet<usize> = (0..40)
+            .map(|seed| Scene::generate(&ranged, seed).unwrap().obstacles.len())
+            .collect();
+        assert_eq!(counts.into_iter().collect::<Vec<_>>(), vec![10, 11, 12, 13]);
+        // A range of one count draws nothing: the same scenes as the fixed count.
+        let degenerate = SceneConfig {
+            obstacle_count_max: Some(20),
+            ..fixed.clone()
+        };
+        for seed in 0..3 {
+            assert_eq!(
+                Scene::generate(&degenerate, seed).unwrap(),
+                Scene::generate(&fixed, seed).unwrap()
+            );
+        }
+        let backwards = SceneConfig {
+            obstacle_count_max: Some(19),
+            ..fixed
+        };
+        assert!(matches!(
+            backwards.validate(),
+            Err(SimError::InvalidConfig {
+                field: "obstacle_count_max",
+                ..
+            })
+        ));
+        // The fill check uses the largest count.
+        let too_many = SceneConfig {
+            obstacle_count_max: Some(400),
+            ..ranged
+        };
+        assert!(matches!(
+            Scene::generate(&too_many, 1),
+            Err(SimError::SceneGeneration { .. })
+        ));
     }
 
     #[test]

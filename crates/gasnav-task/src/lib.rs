@@ -38,7 +38,7 @@ pub use preset::{
 pub use sac_policy::SacPolicy;
 pub use scan_memory::{PREDICTION_SPACING_M, ShieldConfig};
 pub use seeds::{evaluation_seed, is_evaluation_seed, training_seed};
-pub use shield::{FootprintGuard, Shielded};
+pub use shield::{FootprintGuard, STEP_FALLBACK_MARGIN_M, Shielded};
 pub use table::{RowLabel, table_ii, table_iii};
 pub use tradition::TraditionPolicy;
 pub use vec_env::VecEnv;

@@ -23,7 +23,9 @@
 //! **Blind spot.** The VLP-16's lowest beam (-15 deg) leaves the LiDAR 0.18 m above the floor,
 //! so it passes over a 10 cm box closer than about 0.3 m: the box vanishes from the scan as the
 //! robot drives up to it. The memory keeps the still band points of earlier scans while they
-//! lie below the lowest beam seen from the current pose, for at most `blind_memory_s`. There the
+//! lie below the lowest beam seen from the current pose, for at most `blind_memory_s` of the
+//! robot's moving time (a parked robot's memory does not age: the boxes around it do not leave
+//! because it waits, and forgetting them is what let it drive into them). There the
 //! LiDAR cannot see them, so no fresh scan can contradict them; a point the LiDAR could see again
 //! is dropped (the current scan has it if it is still there). Only points below the LiDAR can
 //! hide there, and those are never motion candidates.
@@ -35,6 +37,7 @@
 use crate::error::{Result, TaskError};
 use crate::info::StepInfo;
 use crate::shield::PointGrid;
+use gasnav_sim::Pose2;
 use nalgebra::{Point2, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -64,7 +67,8 @@ pub struct ShieldConfig {
     /// Fastest obstacle motion assumed, m/s: a point whose nearest previous point is farther
     /// than this times the time between the scans is newly seen, not moving.
     pub max_speed_m_s: f64,
-    /// How long a still point that dropped below the lowest beam is remembered, s (0 = no
+    /// How long a still point that dropped below the lowest beam is remembered, s of the
+    /// robot's moving time: steps in which its pose did not change do not count (0 = no
     /// blind-spot memory).
     pub blind_memory_s: f64,
     /// Margin of the check's second pass, m: when no candidate is safe with the full
@@ -166,6 +170,7 @@ struct ScanStamp {
     episode_seed: u64,
     step: u32,
     time_s: f64,
+    pose: Pose2,
 }
 
 /// A band point of an earlier scan, below the LiDAR (only those can hide under its lowest
@@ -176,7 +181,7 @@ struct Seen {
     map: Point2<f64>,
     /// Height above the floor, m.
     z_m: f64,
-    /// Time of the scan that saw it, s.
+    /// The robot's moving time at the scan that saw it, s ([`ScanMemory::moving_s`]).
     seen_s: f64,
 }
 
@@ -204,6 +209,9 @@ pub(crate) struct ScanMemory {
     previous_low: Vec<Seen>,
     /// Still points below the lowest beam (blind-spot memory), merged.
     hidden: Vec<Seen>,
+    /// Time this episode in which the robot's pose changed between consecutive scans, s: the
+    /// blind-spot memory's clock.
+    moving_s: f64,
     /// Scratch.
     previous_here: Vec<Point2<f64>>,
     grid: PointGrid,
@@ -219,6 +227,7 @@ impl ScanMemory {
         self.previous_high.clear();
         self.previous_low.clear();
         self.hidden.clear();
+        self.moving_s = 0.0;
     }
 
     /// Appends to `points` (band points of the scan of `info`, `base_footprint` frame, within
@@ -239,6 +248,7 @@ impl ScanMemory {
             episode_seed: info.episode_seed,
             step: info.step,
             time_s: info.time_s,
+            pose: info.pose,
         };
         let map_from_base = info.pose.to_isometry2();
         let to_base = |q: &Point2<f64>| map_from_base.inverse_transform_point(q);
@@ -254,8 +264,13 @@ impl ScanMemory {
                     && stamp.time_s > before.time_s
             })
             .map(|before| stamp.time_s - before.time_s);
-        if dt_s.is_none() {
-            self.hidden.clear();
+        match (dt_s, self.previous_at) {
+            (Some(dt_s), Some(before)) if before.pose != stamp.pose => self.moving_s += dt_s,
+            (Some(_), _) => {}
+            (None, _) => {
+                self.hidden.clear();
+                self.moving_s = 0.0;
+            }
         }
         // This scan's points at or above the LiDAR, merged: the motion candidates now, the
         // reference next time.
@@ -275,7 +290,7 @@ impl ScanMemory {
                 self.predict_motion(config, dt_s, reach_m, &to_base);
             }
             if config.remembers_blind_spot() {
-                self.remember_hidden(config, stamp.time_s, view, reach_m, &to_base);
+                self.remember_hidden(config, view, reach_m, &to_base);
             }
         }
         // Remember this scan's measured points (not what was added), map frame.
@@ -292,7 +307,7 @@ impl ScanMemory {
                     .map(|(p, &z_m)| Seen {
                         map: to_map(p),
                         z_m,
-                        seen_s: stamp.time_s,
+                        seen_s: self.moving_s,
                     }),
             );
             self.previous_low.dedup_by_key(|seen| merge_cell(&seen.map));
@@ -359,12 +374,12 @@ impl ScanMemory {
     fn remember_hidden(
         &mut self,
         config: &ShieldConfig,
-        now_s: f64,
         view: &LidarView,
         reach_m: f64,
         to_base: &impl Fn(&Point2<f64>) -> Point2<f64>,
     ) {
         let reach2 = reach_m * reach_m;
+        let now_s = self.moving_s;
         self.still_hidden.clear();
         self.still_hidden
             .extend(
@@ -539,7 +554,8 @@ mod tests {
         // Back where the LiDAR sees it again: dropped (this scan would have it if it were there).
         assert!(added(&mut memory, &info(4, Pose2::new(0.0, 0.0, 0.0)), &[], LOW_M).is_empty());
         assert!(added(&mut memory, &info(5, close), &[], LOW_M).is_empty());
-        // Remembered for `blind_memory_s` (10 s = 20 steps) at most.
+        // Remembered for `blind_memory_s` (10 s = 20 steps) of moving at most (here the robot
+        // keeps turning a little, the box still hidden).
         assert!(
             added(
                 &mut memory,
@@ -549,11 +565,26 @@ mod tests {
             )
             .is_empty()
         );
+        let creeping = |step: u32| Pose2::new(0.35, 0.0, 0.001 * f64::from(step));
         let kept: Vec<usize> = (7..=28)
-            .map(|step| added(&mut memory, &info(step, close), &[], LOW_M).len())
+            .map(|step| added(&mut memory, &info(step, creeping(step)), &[], LOW_M).len())
             .collect();
         assert_eq!(kept.iter().filter(|&&n| n == box_face.len()).count(), 20);
         assert_eq!(kept.last(), Some(&0));
+        // A parked robot's memory does not age: 40 steps (20 s) without a change of pose.
+        assert!(
+            added(
+                &mut memory,
+                &info(29, Pose2::new(0.0, 0.0, 0.0)),
+                &box_face,
+                LOW_M
+            )
+            .is_empty()
+        );
+        let kept: Vec<usize> = (30..=70)
+            .map(|step| added(&mut memory, &info(step, close), &[], LOW_M).len())
+            .collect();
+        assert!(kept.iter().all(|&n| n == box_face.len()), "{kept:?}");
     }
 
     #[test]

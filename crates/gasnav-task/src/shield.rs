@@ -29,6 +29,11 @@ use nalgebra::{Point2, Point3, Vector3};
 /// Largest wheel speed of the four actions, rad/s (`Forward`'s 5 rad/s per wheel).
 const MAX_WHEEL_SPEED_RAD_S: f64 = 5.0;
 
+/// Margin of the step fallback's check, m ([`FootprintGuard::is_step_clear`]): the scan samples
+/// a surface every few millimetres, and a pivot that clears the samples by less can touch the
+/// surface between them.
+pub const STEP_FALLBACK_MARGIN_M: f64 = 0.005;
+
 /// Checked poses per second of look-ahead in the swept-footprint check.
 const SWEEP_STEPS_PER_S: f64 = 12.0;
 
@@ -154,17 +159,15 @@ fn sweep_poses(
     })
 }
 
-/// The first of `candidates` that passes `safe` with the first margin that any passes with, else
-/// `Stop`.
+/// The first of `candidates` that passes `safe` with the first margin that any passes with.
 fn first_passing(
     candidates: &[Action],
     margins: &[f64],
     safe: impl Fn(Action, f64) -> bool,
-) -> Action {
+) -> Option<Action> {
     margins
         .iter()
         .find_map(|&m| candidates.iter().copied().find(|&a| safe(a, m)))
-        .unwrap_or(Action::Stop)
 }
 
 /// A scan point (`velodyne` frame) in the `base_footprint` frame of a LiDAR mounted at
@@ -320,7 +323,14 @@ impl FootprintGuard {
 
     /// The first of `candidates` that is safe with the margin, else the first that is safe
     /// with [`ShieldConfig::fallback_margin_m`], else the first that is safe with none (a robot
-    /// parked next to a box must still be able to turn away), else `Stop`.
+    /// parked next to a box must still be able to turn away), else (with
+    /// [`VfhConfig::step_fallback`]) the first turn whose next step alone is clear
+    /// ([`FootprintGuard::is_step_clear`]), else `Stop`.
+    ///
+    /// The step fallback is for a robot boxed in so tightly that no turn can sweep its escape
+    /// look-ahead: without it the robot stops, sees the same scan, and stays stopped until the
+    /// episode times out (docs/decisions.md, "Trapped robots"). It never drives forward, which
+    /// would take the robot deeper into the pocket without the escape check.
     #[must_use]
     pub fn first_safe(&self, candidates: &[Action], robot: &RobotModel) -> Action {
         let margins = [
@@ -329,6 +339,32 @@ impl FootprintGuard {
             0.0,
         ];
         first_passing(candidates, &margins, |a, m| self.is_safe(a, robot, m))
+            .or_else(|| {
+                candidates
+                    .iter()
+                    .copied()
+                    .filter(|&a| {
+                        self.config.step_fallback
+                            && matches!(a, Action::TurnLeft | Action::TurnRight)
+                    })
+                    .find(|&a| self.is_step_clear(a, robot))
+            })
+            .unwrap_or(Action::Stop)
+    }
+
+    /// `true` when one control step of `action` (its `safety_horizon_s` sweep, no look-ahead
+    /// beyond it) keeps the footprint grown by [`STEP_FALLBACK_MARGIN_M`] clear of every near
+    /// point.
+    #[must_use]
+    pub fn is_step_clear(&self, action: Action, robot: &RobotModel) -> bool {
+        let start = Pose2::new(0.0, 0.0, 0.0);
+        self.sweep_clear(
+            robot,
+            &start,
+            action,
+            self.config.safety_horizon_s,
+            STEP_FALLBACK_MARGIN_M,
+        )
     }
 
     /// `true` when the footprint grown by `m`, driven by `action` from `start` for `horizon_s`,
@@ -541,15 +577,19 @@ mod tests {
             Action::Forward
         );
         assert_eq!(shield.overrides(), (0, 1));
-        // A wall 0.1 m ahead: forward hits it, and so do the turns (a pivot swings the front
-        // corners forward): nothing moves safely.
+        // A wall 0.1 m ahead: forward hits it, and so do the turns' look-aheads (a pivot swings
+        // the front corners forward): nothing passes the check, and the step fallback takes
+        // the first turn whose next step alone stays clear.
         let near = wall(0.1, &mount);
         let mut guard = FootprintGuard::new(&VfhConfig::default()).unwrap();
         guard.observe(&input(&info, &near, &mount, &robot));
-        assert!(!guard.is_safe(Action::Forward, &robot, 0.0));
+        for a in [Action::Forward, Action::TurnLeft, Action::TurnRight] {
+            assert!(!guard.is_safe(a, &robot, 0.0), "{a:?}");
+        }
+        assert!(guard.is_step_clear(Action::TurnLeft, &robot));
         assert_eq!(
             shield.act(&input(&info, &near, &mount, &robot)).unwrap(),
-            Action::Stop
+            Action::TurnLeft
         );
         // A thin post 0.2 m ahead: forward would reach it within the look-ahead, a turn
         // (the next preference) clears it.
@@ -619,18 +659,18 @@ mod tests {
         };
         assert_eq!(
             first_passing(&[Forward, TurnLeft], &[0.03, 0.0], safe),
-            Forward
+            Some(Forward)
         );
         assert_eq!(
             first_passing(&[Forward, TurnLeft], &[0.03, 0.005, 0.0], safe),
-            TurnLeft
+            Some(TurnLeft)
         );
         assert_eq!(
             first_passing(&[Forward], &[0.03, 0.005, 0.0], safe),
-            Forward
+            Some(Forward)
         );
-        assert_eq!(first_passing(&[Stop], &[0.03, 0.005, 0.0], safe), Stop);
-        assert_eq!(first_passing(&[TurnLeft], &[0.03], safe), Stop);
+        assert_eq!(first_passing(&[Stop], &[0.03, 0.005, 0.0], safe), None);
+        assert_eq!(first_passing(&[TurnLeft], &[0.03], safe), None);
     }
 
     #[test]
@@ -659,7 +699,8 @@ mod tests {
         let robot = RobotModel::burger().unwrap();
         let mount = robot.lidar_mount;
         let info = StepInfo::empty();
-        // A ring of points 5 mm outside the footprint's corners' circle: every motion hits.
+        // A ring of points 5 mm outside the footprint's corners' circle: every motion's
+        // look-ahead hits (a turn's first step does not: without the step fallback).
         let r = robot.footprint.circumscribed_radius_m() as f32 + 0.005;
         let t = mount.translation.vector;
         let ring: Vec<Point3<f32>> = (0..720)
@@ -672,9 +713,106 @@ mod tests {
                 )
             })
             .collect();
-        let mut shield = Shielded::new(Fixed(Action::TurnRight), &VfhConfig::default()).unwrap();
+        let before = VfhConfig {
+            step_fallback: false,
+            ..VfhConfig::default()
+        };
+        let mut shield = Shielded::new(Fixed(Action::TurnRight), &before).unwrap();
         let chosen = shield.act(&input(&info, &ring, &mount, &robot)).unwrap();
         assert_eq!(chosen, Action::Stop);
+        // Points all around the footprint, 3 mm out: no motion's next step is clear either.
+        let f = robot.footprint;
+        let (m, k) = (0.003, 40);
+        let lerp = |a: f64, b: f64, i: usize| a + (b - a) * i as f64 / k as f64;
+        let tight: Vec<Point3<f32>> = (0..=k)
+            .flat_map(|i| {
+                let (x, y) = (
+                    lerp(f.min_x_m - m, f.max_x_m + m, i),
+                    lerp(f.min_y_m - m, f.max_y_m + m, i),
+                );
+                [
+                    (x, f.min_y_m - m),
+                    (x, f.max_y_m + m),
+                    (f.min_x_m - m, y),
+                    (f.max_x_m + m, y),
+                ]
+            })
+            .map(|(x, y)| Point3::new((x - t.x) as f32, (y - t.y) as f32, (0.2 - t.z) as f32))
+            .collect();
+        let mut shield = Shielded::new(Fixed(Action::TurnRight), &VfhConfig::default()).unwrap();
+        let chosen = shield.act(&input(&info, &tight, &mount, &robot)).unwrap();
+        assert_eq!(chosen, Action::Stop);
+    }
+
+    #[test]
+    fn a_trapped_robot_takes_a_turn_whose_next_step_is_clear_instead_of_stopping() {
+        use Action::{Forward, Stop, TurnLeft, TurnRight};
+        let robot = RobotModel::burger().unwrap();
+        let mount = robot.lidar_mount;
+        let info = StepInfo::empty();
+        let f = robot.footprint;
+        let start = Pose2::new(0.0, 0.0, 0.0);
+        // A point just inside the footprint's corner `(cx, cy)` at the end of `t` s of `action`.
+        let corner_at = |action: Action, t: f64, cx: f64, cy: f64| {
+            let p = sweep_poses(&robot, &start, action, t).last().unwrap();
+            let (s, c) = p.yaw_rad.sin_cos();
+            let (cx, cy) = (cx - 0.002 * cx.signum(), cy - 0.002 * cy.signum());
+            let (x, y) = (p.x_m + c * cx - s * cy, p.y_m + s * cx + c * cy);
+            let t = mount.translation.vector;
+            Point3::new((x - t.x) as f32, (y - t.y) as f32, (0.2 - t.z) as f32)
+        };
+        let scan = [
+            // reached by the left turn's leading corner after 1.5 s (beyond its first step),
+            corner_at(TurnLeft, 1.5, f.max_x_m, f.min_y_m),
+            // by the right turn's within its first step, and by Forward's beyond its first.
+            corner_at(TurnRight, 0.2, f.max_x_m, f.max_y_m),
+            corner_at(Forward, 0.7, f.max_x_m, 0.0),
+        ];
+        let observed = |config: &VfhConfig, scan: &[Point3<f32>]| {
+            let mut guard = FootprintGuard::new(config).unwrap();
+            guard.observe(&input(&info, scan, &mount, &robot));
+            guard
+        };
+        let guard = observed(&VfhConfig::default(), &scan);
+        for a in [Forward, TurnLeft, TurnRight] {
+            assert!(
+                !guard.is_safe(a, &robot, 0.0),
+                "{a:?} passes the full check"
+            );
+        }
+        assert!(guard.is_step_clear(TurnLeft, &robot));
+        assert!(!guard.is_step_clear(TurnRight, &robot));
+        assert_eq!(
+            guard.first_safe(&[TurnRight, Forward, TurnLeft], &robot),
+            TurnLeft
+        );
+        // Without the right turn's blocker every next step is clear, and the first turn of the
+        // ranking is taken; the fallback never drives forward.
+        let open = [scan[0], scan[2]];
+        let guard = observed(&VfhConfig::default(), &open);
+        for a in [Forward, TurnLeft, TurnRight] {
+            assert!(
+                !guard.is_safe(a, &robot, 0.0),
+                "{a:?} passes the full check"
+            );
+            assert!(
+                guard.is_step_clear(a, &robot),
+                "{a:?}'s next step is blocked"
+            );
+        }
+        assert_eq!(
+            guard.first_safe(&[Forward, TurnRight, TurnLeft], &robot),
+            TurnRight
+        );
+        // Without the fallback, as before session 5: parked.
+        let before = VfhConfig {
+            step_fallback: false,
+            ..VfhConfig::default()
+        };
+        assert_eq!(
+            observed(&before, &scan).first_safe(&[TurnRight, Forward, TurnLeft], &robot),
+            Stop
+        );
     }
 
     #[test]

@@ -74,6 +74,11 @@ pub struct VfhConfig {
     /// `Forward` is taken only if, after one control period of it, a turn in one direction
     /// sustained for this long stays contact-free, s (3 s turns about 1.5 rad).
     pub escape_turn_s: f64,
+    /// When no action passes the check even without a margin, take the first moving one whose
+    /// next control period alone (`safety_horizon_s`, no margin, no escape look-ahead) is
+    /// contact-free instead of stopping (not in the paper; docs/decisions.md, "Trapped
+    /// robots"). `false` = stop, as before session 5.
+    pub step_fallback: bool,
 }
 
 impl Default for VfhConfig {
@@ -96,6 +101,7 @@ impl Default for VfhConfig {
             safety_margin_m: 0.03,
             forward_horizon_s: 1.0,
             escape_turn_s: 3.0,
+            step_fallback: true,
         }
     }
 }
