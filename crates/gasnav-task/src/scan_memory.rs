@@ -27,8 +27,10 @@
 //! robot's moving time (a parked robot's memory does not age: the boxes around it do not leave
 //! because it waits, and forgetting them is what let it drive into them). There the
 //! LiDAR cannot see them, so no fresh scan can contradict them; a point the LiDAR could see again
-//! is dropped (the current scan has it if it is still there). Only points below the LiDAR can
-//! hide there, and those are never motion candidates.
+//! is dropped (the current scan has it if it is still there), and so is one within
+//! `MOVER_MARGIN_M` of a point that moved since the previous scan (a mover's low part, which would
+//! otherwise stay where the mover was). Only points below the LiDAR can hide there, and those are
+//! never motion candidates.
 //!
 //! The guard treats predicted and remembered points as obstacle points. `ShieldConfig` also holds
 //! the shield's second-pass margin (`fallback_margin_m`). Not part of the paper
@@ -48,6 +50,10 @@ pub const PREDICTION_SPACING_M: f64 = 0.02;
 /// A remembered point counts as hidden only this far below the lowest beam, m (a point on the
 /// beam's edge is still seen).
 const HIDDEN_SLACK_M: f64 = 0.01;
+
+/// Low points this close (m, on the floor plane) to a point that moved since the previous scan
+/// are a mover's and are not remembered.
+const MOVER_MARGIN_M: f64 = 0.05;
 
 /// Most points the blind-spot memory holds (the newest are kept).
 const MAX_REMEMBERED: usize = 8192;
@@ -212,6 +218,10 @@ pub(crate) struct ScanMemory {
     /// Time this episode in which the robot's pose changed between consecutive scans, s: the
     /// blind-spot memory's clock.
     moving_s: f64,
+    /// The points that moved since the previous scan, before and after (current
+    /// `base_footprint` frame): low points next to them belong to a mover and are not
+    /// remembered.
+    moved: Vec<Point2<f64>>,
     /// Scratch.
     previous_here: Vec<Point2<f64>>,
     grid: PointGrid,
@@ -255,6 +265,7 @@ impl ScanMemory {
         let to_map = |p: &Point2<f64>| map_from_base * p;
         let lidar_z = view.mount_m.z;
         self.added.clear();
+        self.moved.clear();
         // Time since the previous scan, if it is this episode's previous step.
         let dt_s = self
             .previous_at
@@ -357,6 +368,7 @@ impl ScanMemory {
             if d2 <= still2 || d2 > max2 {
                 continue;
             }
+            self.moved.extend([*p, q]);
             let velocity = (p - q) / dt_s;
             let ahead_m = velocity.norm() * config.lookahead_s;
             let n = (ahead_m / PREDICTION_SPACING_M).ceil() as usize;
@@ -380,6 +392,15 @@ impl ScanMemory {
     ) {
         let reach2 = reach_m * reach_m;
         let now_s = self.moving_s;
+        // The movers' low parts: a parked robot's memory does not age, so a mover's would stay
+        // where the mover was.
+        self.grid.build(&self.moved, reach_m + MOVER_MARGIN_M);
+        let (grid, m) = (&self.grid, MOVER_MARGIN_M);
+        let near_mover = |p: &Point2<f64>| {
+            grid.any_in((p.x - m, p.x + m), (p.y - m, p.y + m), |q| {
+                (p - q).norm_squared() <= m * m
+            })
+        };
         self.still_hidden.clear();
         self.still_hidden
             .extend(
@@ -391,6 +412,7 @@ impl ScanMemory {
                         now_s - seen.seen_s <= config.blind_memory_s
                             && p.coords.norm_squared() <= reach2
                             && view.hides(&p, seen.z_m)
+                            && !near_mover(&p)
                     }),
             );
         // Newest first within a cell, then one per cell; newest first overall for the cap.
@@ -456,12 +478,21 @@ mod tests {
         points: &[Point2<f64>],
         z_m: f64,
     ) -> Vec<Point2<f64>> {
+        added_layers(memory, info, &[(points, z_m)])
+    }
+
+    /// [`added`] for points at several heights.
+    fn added_layers(
+        memory: &mut ScanMemory,
+        info: &StepInfo,
+        layers: &[(&[Point2<f64>], f64)],
+    ) -> Vec<Point2<f64>> {
         let map_from_base = info.pose.to_isometry2();
-        let mut all: Vec<_> = points
-            .iter()
-            .map(|q| map_from_base.inverse_transform_point(q))
-            .collect();
-        let heights = vec![z_m; all.len()];
+        let (mut all, mut heights) = (Vec::new(), Vec::new());
+        for &(points, z_m) in layers {
+            all.extend(points.iter().map(|q| map_from_base.inverse_transform_point(q)));
+            heights.extend(std::iter::repeat_n(z_m, points.len()));
+        }
         let measured = all.len();
         let config = ShieldConfig::default();
         memory.update(&config, info, &view(), &mut all, &heights, 1.0);
@@ -585,6 +616,40 @@ mod tests {
             .map(|step| added(&mut memory, &info(step, close), &[], LOW_M).len())
             .collect();
         assert!(kept.iter().all(|&n| n == box_face.len()), "{kept:?}");
+    }
+
+    #[test]
+    fn a_movers_low_part_is_not_remembered_where_the_mover_was() {
+        // A box with faces above and below the LiDAR, seen from 0.6 m; the robot drives 0.3 m
+        // toward it while it drives 5 cm away. Its old low points now lie below the lowest
+        // beam, where a still box's would be remembered.
+        let run = |moves: bool| {
+            let mut memory = ScanMemory::default();
+            let (before, after) = (face(0.6), face(if moves { 0.65 } else { 0.6 }));
+            let origin = Pose2::new(0.0, 0.0, 0.0);
+            assert!(
+                added_layers(
+                    &mut memory,
+                    &info(1, origin),
+                    &[(&before, HIGH_M), (&before, LOW_M)]
+                )
+                .is_empty()
+            );
+            // From 0.3-0.35 m the lowest beam passes over the low part: only the high face.
+            let closer = Pose2::new(0.3, 0.0, 0.0);
+            added_layers(&mut memory, &info(2, closer), &[(&after, HIGH_M)])
+        };
+        let still = run(false);
+        assert!(
+            still.len() > 10 && still.iter().all(|p| (p.x - 0.3).abs() < 1e-9),
+            "a still box's low part is remembered: {still:?}"
+        );
+        let moving = run(true);
+        assert!(
+            moving.iter().all(|p| p.x > 0.31),
+            "only predictions ahead of the mover, no low points where it was: {moving:?}"
+        );
+        assert!(!moving.is_empty());
     }
 
     #[test]
