@@ -490,7 +490,11 @@ mod tests {
         let map_from_base = info.pose.to_isometry2();
         let (mut all, mut heights) = (Vec::new(), Vec::new());
         for &(points, z_m) in layers {
-            all.extend(points.iter().map(|q| map_from_base.inverse_transform_point(q)));
+            all.extend(
+                points
+                    .iter()
+                    .map(|q| map_from_base.inverse_transform_point(q)),
+            );
             heights.extend(std::iter::repeat_n(z_m, points.len()));
         }
         let measured = all.len();

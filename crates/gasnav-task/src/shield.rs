@@ -198,6 +198,8 @@ pub struct FootprintGuard {
     /// What the shield adds to the check: its scan memory and second-pass margin.
     shield: ShieldConfig,
     memory: ScanMemory,
+    /// Decisions in a row in which no action passed the check.
+    parked: u32,
 }
 
 impl FootprintGuard {
@@ -216,6 +218,7 @@ impl FootprintGuard {
             near_heights: Vec::new(),
             shield: ShieldConfig::default(),
             memory: ScanMemory::default(),
+            parked: 0,
         })
     }
 
@@ -241,6 +244,7 @@ impl FootprintGuard {
     /// one by one step of the same episode is never compared with it anyway).
     pub fn reset(&mut self) {
         self.memory.forget();
+        self.parked = 0;
     }
 
     /// Farthest a footprint point of `robot` can travel in the look-ahead, plus the margin, m:
@@ -329,26 +333,31 @@ impl FootprintGuard {
     ///
     /// The step fallback is for a robot boxed in so tightly that no turn can sweep its escape
     /// look-ahead: without it the robot stops, sees the same scan, and stays stopped until the
-    /// episode times out (docs/decisions.md, "Trapped robots"). It never drives forward, which
-    /// would take the robot deeper into the pocket without the escape check.
-    #[must_use]
-    pub fn first_safe(&self, candidates: &[Action], robot: &RobotModel) -> Action {
+    /// episode times out (docs/decisions.md, "Trapped robots"). It waits
+    /// [`VfhConfig::step_fallback_wait_steps`] parked decisions first, and it never drives
+    /// forward, which would take the robot deeper into the pocket without the escape check.
+    #[must_use = "the action to execute"]
+    pub fn first_safe(&mut self, candidates: &[Action], robot: &RobotModel) -> Action {
         let margins = [
             self.config.safety_margin_m,
             self.shield.fallback_margin_m,
             0.0,
         ];
-        first_passing(candidates, &margins, |a, m| self.is_safe(a, robot, m))
-            .or_else(|| {
-                candidates
-                    .iter()
-                    .copied()
-                    .filter(|&a| {
-                        self.config.step_fallback
-                            && matches!(a, Action::TurnLeft | Action::TurnRight)
-                    })
-                    .find(|&a| self.is_step_clear(a, robot))
+        if let Some(a) = first_passing(candidates, &margins, |a, m| self.is_safe(a, robot, m)) {
+            self.parked = 0;
+            return a;
+        }
+        let waited = self.parked >= self.config.step_fallback_wait_steps;
+        self.parked = self.parked.saturating_add(1);
+        candidates
+            .iter()
+            .copied()
+            .filter(|&a| {
+                self.config.step_fallback
+                    && waited
+                    && matches!(a, Action::TurnLeft | Action::TurnRight)
             })
+            .find(|&a| self.is_step_clear(a, robot))
             .unwrap_or(Action::Stop)
     }
 
@@ -587,6 +596,14 @@ mod tests {
             assert!(!guard.is_safe(a, &robot, 0.0), "{a:?}");
         }
         assert!(guard.is_step_clear(Action::TurnLeft, &robot));
+        // (after `step_fallback_wait_steps` parked decisions)
+        let wait = VfhConfig::default().step_fallback_wait_steps;
+        for _ in 0..wait {
+            assert_eq!(
+                shield.act(&input(&info, &near, &mount, &robot)).unwrap(),
+                Action::Stop
+            );
+        }
         assert_eq!(
             shield.act(&input(&info, &near, &mount, &robot)).unwrap(),
             Action::TurnLeft
@@ -607,7 +624,10 @@ mod tests {
             shield.act(&input(&info, &post, &mount, &robot)).unwrap(),
             Action::TurnLeft
         );
-        assert_eq!(shield.overrides(), (2, 3));
+        assert_eq!(
+            shield.overrides(),
+            (2 + u64::from(wait), 3 + u64::from(wait))
+        );
         // Points above the band (a table top at 0.8 m) do not block.
         let high: Vec<_> = near
             .iter()
@@ -773,7 +793,7 @@ mod tests {
             guard.observe(&input(&info, scan, &mount, &robot));
             guard
         };
-        let guard = observed(&VfhConfig::default(), &scan);
+        let mut guard = observed(&VfhConfig::default(), &scan);
         for a in [Forward, TurnLeft, TurnRight] {
             assert!(
                 !guard.is_safe(a, &robot, 0.0),
@@ -782,14 +802,31 @@ mod tests {
         }
         assert!(guard.is_step_clear(TurnLeft, &robot));
         assert!(!guard.is_step_clear(TurnRight, &robot));
+        // Parked for `step_fallback_wait_steps` decisions first (a mover may clear the way).
+        let wait = VfhConfig::default().step_fallback_wait_steps;
+        assert!(wait > 0);
+        for _ in 0..wait {
+            assert_eq!(
+                guard.first_safe(&[TurnRight, Forward, TurnLeft], &robot),
+                Stop
+            );
+        }
         assert_eq!(
             guard.first_safe(&[TurnRight, Forward, TurnLeft], &robot),
             TurnLeft
         );
+        // A decision with a safe action ends the wait; the next trap waits again.
+        let mut free = observed(&VfhConfig::default(), &[]);
+        let _ = free.first_safe(&[TurnRight], &robot);
+        assert_eq!(free.first_safe(&[TurnRight], &robot), TurnRight);
+        let no_wait = VfhConfig {
+            step_fallback_wait_steps: 0,
+            ..VfhConfig::default()
+        };
         // Without the right turn's blocker every next step is clear, and the first turn of the
         // ranking is taken; the fallback never drives forward.
         let open = [scan[0], scan[2]];
-        let guard = observed(&VfhConfig::default(), &open);
+        let mut guard = observed(&no_wait, &open);
         for a in [Forward, TurnLeft, TurnRight] {
             assert!(
                 !guard.is_safe(a, &robot, 0.0),

@@ -96,6 +96,7 @@ impl Policy for TraditionPolicy {
 
     fn reset(&mut self, _seed: u64) {
         self.vfh.reset();
+        self.guard.reset();
         self.last = None;
         self.last_turn = None;
     }

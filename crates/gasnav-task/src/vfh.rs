@@ -79,6 +79,10 @@ pub struct VfhConfig {
     /// contact-free instead of stopping (not in the paper; docs/decisions.md, "Trapped
     /// robots"). `false` = stop, as before session 5.
     pub step_fallback: bool,
+    /// Decisions in a row with nothing passing the check (the robot parked) before the step
+    /// fallback turns (count; 4 = 2 s): a box driving past unblocks a waiting robot by itself,
+    /// and a robot that turns instead can turn into it.
+    pub step_fallback_wait_steps: u32,
 }
 
 impl Default for VfhConfig {
@@ -102,6 +106,7 @@ impl Default for VfhConfig {
             forward_horizon_s: 1.0,
             escape_turn_s: 3.0,
             step_fallback: true,
+            step_fallback_wait_steps: 4,
         }
     }
 }
