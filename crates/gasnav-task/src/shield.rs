@@ -14,7 +14,9 @@
 //! lets a learned policy be compared with and without one (docs/decisions.md): the shield takes
 //! the wrapped policy's ranking of the four actions ([`Policy::rank`]) and executes the first
 //! that is safe with the margin, else the first that is safe with a 5 mm margin, else with
-//! none, else `Stop`. `Stop` is tried only when the policy itself chose it. The shield's check
+//! none, else, after four parked decisions, the first turn whose next step alone is clear (the
+//! step fallback, [`FootprintGuard::first_safe`]), else `Stop`. `Stop` is tried only when the
+//! policy itself chose it. The shield's check
 //! also sees what its [`ShieldConfig`] remembers between scans (moving obstacles extrapolated,
 //! low ones below the lowest beam; `scan_memory.rs`); Tradition's sees the current scan
 //! ([`ShieldConfig::STILL_SCAN`]).
@@ -300,8 +302,8 @@ impl FootprintGuard {
     }
 
     /// What to execute instead of `wanted` in the state of `input` (its scan is observed): the
-    /// first of `wanted`, the turn toward the local goal, the other turn and `Forward` that is
-    /// safe with the margin, else without it, else `Stop`. This is the shield for a caller that
+    /// first of `wanted`, the turn toward the local goal, the other turn and `Forward` that
+    /// [`FootprintGuard::first_safe`] passes, else `Stop`. This is the shield for a caller that
     /// has no ranking of the actions, such as training with the shield in the loop (the agent's
     /// own choice is what it learns from; the caller may charge it for the replacement).
     pub fn safe_action(&mut self, input: &PolicyInput<'_>, wanted: Action) -> Action {
@@ -349,14 +351,13 @@ impl FootprintGuard {
         }
         let waited = self.parked >= self.config.step_fallback_wait_steps;
         self.parked = self.parked.saturating_add(1);
+        if !(self.config.step_fallback && waited) {
+            return Action::Stop;
+        }
         candidates
             .iter()
             .copied()
-            .filter(|&a| {
-                self.config.step_fallback
-                    && waited
-                    && matches!(a, Action::TurnLeft | Action::TurnRight)
-            })
+            .filter(|&a| matches!(a, Action::TurnLeft | Action::TurnRight))
             .find(|&a| self.is_step_clear(a, robot))
             .unwrap_or(Action::Stop)
     }
