@@ -84,8 +84,9 @@ pub(crate) struct ShieldArgs {
     /// = the session-3 shield).
     #[arg(long)]
     shield_fallback_margin_m: Option<f64>,
-    /// Stop when no action passes the swept-footprint check, instead of taking one whose next
-    /// step alone is contact-free (the check before session 5; the shield and Tradition).
+    /// Stay parked when no action passes the swept-footprint check, instead of turning out of
+    /// the pocket after 2 s by a turn whose next step alone is clear (the check before session
+    /// 5; the shield and Tradition).
     #[arg(long)]
     no_step_fallback: bool,
 }
