@@ -275,10 +275,12 @@ impl ScanMemory {
                     && stamp.time_s > before.time_s
             })
             .map(|before| stamp.time_s - before.time_s);
-        match (dt_s, self.previous_at) {
-            (Some(dt_s), Some(before)) if before.pose != stamp.pose => self.moving_s += dt_s,
-            (Some(_), _) => {}
-            (None, _) => {
+        match dt_s {
+            Some(dt_s) if self.previous_at.is_some_and(|b| b.pose != stamp.pose) => {
+                self.moving_s += dt_s;
+            }
+            Some(_) => {}
+            None => {
                 self.hidden.clear();
                 self.moving_s = 0.0;
             }
@@ -393,13 +395,17 @@ impl ScanMemory {
         let reach2 = reach_m * reach_m;
         let now_s = self.moving_s;
         // The movers' low parts: a parked robot's memory does not age, so a mover's would stay
-        // where the mover was.
-        self.grid.build(&self.moved, reach_m + MOVER_MARGIN_M);
+        // where the mover was. (Most scans have no mover: no grid then.)
+        let movers = !self.moved.is_empty();
+        if movers {
+            self.grid.build(&self.moved, reach_m + MOVER_MARGIN_M);
+        }
         let (grid, m) = (&self.grid, MOVER_MARGIN_M);
         let near_mover = |p: &Point2<f64>| {
-            grid.any_in((p.x - m, p.x + m), (p.y - m, p.y + m), |q| {
-                (p - q).norm_squared() <= m * m
-            })
+            movers
+                && grid.any_in((p.x - m, p.x + m), (p.y - m, p.y + m), |q| {
+                    (p - q).norm_squared() <= m * m
+                })
         };
         self.still_hidden.clear();
         self.still_hidden
