@@ -4,15 +4,19 @@
 //! around the robot instead of an expert's local goal. To keep the network
 //! input unchanged (two `L x M` channels), each of the N samples is drawn
 //! like a goal in K: a band of `2 * half_width_columns` columns (all rows) at
-//! the sample's bearing relative to the robot heading, valued
-//! `min(c / c_max, 1)`. Where bands overlap the larger value wins; columns
-//! no band reaches are 0. The scale `c_max` is either fixed
-//! (`fixed_max`, in the field's concentration unit) or, by default, the
-//! running maximum of every sample seen since the last
-//! [`ConcentrationImageEncoder::reset`] (call it at episode start), so the
-//! strongest reading so far is 1 and the image needs no knowledge of the
-//! plume's scale. A sample at the robot's own position has no bearing and is
-//! skipped (it still updates the running maximum).
+//! the sample's bearing relative to the robot heading, valued by
+//! [`ConcentrationScale`]. Where bands overlap the larger value wins; columns
+//! no band reaches are 0.
+//!
+//! The default scale, [`ConcentrationScale::RingRange`], stretches each
+//! decision's samples to `[0, 1]` (the weakest 0, the strongest 1), so the
+//! image shows which way the ring's readings rise at any plume strength. The
+//! alternatives divide by the running maximum since the last
+//! [`ConcentrationImageEncoder::reset`] (call it at episode start) or by a
+//! fixed concentration; with those, the samples of one ring differ by a few
+//! percent of the image's range (docs/decisions.md, "Raw-concentration
+//! image"). A sample at the robot's own position has no bearing and is
+//! skipped (it still counts for the scale).
 
 use nalgebra::{Isometry2, Point2};
 use serde::{Deserialize, Serialize};
@@ -21,21 +25,40 @@ use crate::band::AzimuthAxis;
 use crate::error::{EncodeError, Result, invalid};
 use crate::range_image::RangeImageConfig;
 
+/// Below this fraction of the strongest sample, a ring's spread is rounding
+/// noise and [`ConcentrationScale::RingRange`] draws nothing.
+pub const RING_RANGE_RELATIVE_FLOOR: f64 = 1e-9;
+
+/// How a sample's concentration `c` becomes a pixel value in `[0, 1]`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConcentrationScale {
+    /// `(c - c_lo) / (c_hi - c_lo)` over this decision's samples; all 0 when
+    /// their spread is below [`RING_RANGE_RELATIVE_FLOOR`] of `c_hi` (default).
+    RingRange,
+    /// `min(c / c_max, 1)`, `c_max` the largest sample since `reset` (the
+    /// only scale before session 6).
+    RunningMax,
+    /// `min(c / max, 1)` for a fixed `max` (field units, > 0; TOML
+    /// `scale = { fixed = 10.0 }`).
+    Fixed(f64),
+}
+
 /// Tunables of the raw-concentration image.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ConcentrationImageConfig {
     /// Half width of each sample's band, columns (>= 1); default 10 like H_d.
     pub half_width_columns: usize,
-    /// Concentration mapped to 1 (field units, > 0); `None` = running maximum since `reset`.
-    pub fixed_max: Option<f64>,
+    /// Concentration to pixel value (default: the ring's own range).
+    pub scale: ConcentrationScale,
 }
 
 impl Default for ConcentrationImageConfig {
     fn default() -> Self {
         Self {
             half_width_columns: 10,
-            fixed_max: None,
+            scale: ConcentrationScale::RingRange,
         }
     }
 }
@@ -49,10 +72,10 @@ impl ConcentrationImageConfig {
         if self.half_width_columns == 0 {
             return Err(invalid("half_width_columns", 0, "must be at least 1"));
         }
-        if let Some(max) = self.fixed_max
+        if let ConcentrationScale::Fixed(max) = self.scale
             && !(max.is_finite() && max > 0.0)
         {
-            return Err(invalid("fixed_max", max, "must be finite and > 0"));
+            return Err(invalid("scale.fixed", max, "must be finite and > 0"));
         }
         Ok(())
     }
@@ -98,10 +121,15 @@ impl ConcentrationImageEncoder {
         self.running_max = 0.0;
     }
 
-    /// The scale `c_max` the next image would use before seeing new samples.
+    /// The divisor `c_max` the next image would use before seeing new
+    /// samples; `None` for [`ConcentrationScale::RingRange`], which has none.
     #[must_use]
-    pub fn scale(&self) -> f64 {
-        self.config.fixed_max.unwrap_or(self.running_max)
+    pub fn scale(&self) -> Option<f64> {
+        match self.config.scale {
+            ConcentrationScale::RingRange => None,
+            ConcentrationScale::RunningMax => Some(self.running_max),
+            ConcentrationScale::Fixed(max) => Some(max),
+        }
     }
 
     /// Draws the image for samples at `positions_in_map` with `concentrations`
@@ -152,14 +180,24 @@ impl ConcentrationImageEncoder {
             });
         }
         let mut batch_max = 0.0_f64;
+        let mut batch_min = f64::INFINITY;
         for (index, &value) in concentrations.iter().enumerate() {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(EncodeError::InvalidConcentration { index, value });
             }
             batch_max = batch_max.max(value);
+            batch_min = batch_min.min(value);
         }
         self.running_max = self.running_max.max(batch_max);
-        let scale = self.scale();
+        // Every scale is `(c - offset) / divisor`, clipped to [0, 1]; a divisor
+        // of 0 draws nothing.
+        let (offset, divisor) = match self.scale() {
+            Some(divisor) => (0.0, divisor),
+            None if batch_max - batch_min > RING_RANGE_RELATIVE_FLOOR * batch_max => {
+                (batch_min, batch_max - batch_min)
+            }
+            None => (0.0, 0.0),
+        };
         image.fill(0.0);
         for (position, &c) in positions_in_map.iter().zip(concentrations) {
             let local = map_from_robot.inverse_transform_point(position);
@@ -167,8 +205,8 @@ impl ConcentrationImageEncoder {
                 continue;
             }
             let bearing = crate::angle::wrap_angle_rad(local.y.atan2(local.x));
-            let value = if scale > 0.0 {
-                (c / scale).min(1.0) as f32
+            let value = if divisor > 0.0 {
+                ((c - offset) / divisor).clamp(0.0, 1.0) as f32
             } else {
                 0.0
             };

@@ -29,7 +29,10 @@ mod stack;
 
 pub use angle::{FAST_ATAN2_MAX_ERROR_RAD, fast_atan2, wrap_angle_rad};
 pub use band::ColumnBand;
-pub use concentration::{ConcentrationImageConfig, ConcentrationImageEncoder};
+pub use concentration::{
+    ConcentrationImageConfig, ConcentrationImageEncoder, ConcentrationScale,
+    RING_RANGE_RELATIVE_FLOOR,
+};
 pub use error::{EncodeError, Result};
 pub use frame::FrameEncoder;
 pub use guidance::{GuidanceConfig, GuidanceEncoder, GuidanceInfo};

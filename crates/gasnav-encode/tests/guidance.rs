@@ -9,8 +9,8 @@
 use std::f64::consts::{FRAC_PI_2, PI};
 
 use gasnav_encode::{
-    ConcentrationImageConfig, ConcentrationImageEncoder, EncodeError, GuidanceConfig,
-    GuidanceEncoder, RangeImageConfig,
+    ConcentrationImageConfig, ConcentrationImageEncoder, ConcentrationScale, EncodeError,
+    GuidanceConfig, GuidanceEncoder, RangeImageConfig,
 };
 use nalgebra::{Isometry2, Point2, Vector2};
 
@@ -155,7 +155,7 @@ fn concentration_image_bands_and_running_max() {
     };
     let config = ConcentrationImageConfig {
         half_width_columns: 5,
-        fixed_max: None,
+        scale: ConcentrationScale::RunningMax,
     };
     let mut enc = ConcentrationImageEncoder::new(config, &image_config).unwrap();
     let robot = Isometry2::new(Vector2::new(2.0, 2.0), FRAC_PI_2);
@@ -205,7 +205,7 @@ fn concentration_image_with_fixed_scale() {
     };
     let config = ConcentrationImageConfig {
         half_width_columns: 10,
-        fixed_max: Some(10.0),
+        scale: ConcentrationScale::Fixed(10.0),
     };
     let mut enc = ConcentrationImageEncoder::new(config, &image_config).unwrap();
     let mut image = vec![0.0; L * M];
@@ -225,4 +225,80 @@ fn concentration_image_with_fixed_scale() {
     )
     .unwrap();
     assert!((image[180] - 0.25).abs() < 1e-6);
+}
+
+#[test]
+fn concentration_image_ring_range_stretches_each_ring() {
+    let image_config = RangeImageConfig {
+        columns: M,
+        ..Default::default()
+    };
+    let mut enc =
+        ConcentrationImageEncoder::new(ConcentrationImageConfig::default(), &image_config).unwrap();
+    assert_eq!(enc.scale(), None);
+    let robot = Isometry2::new(Vector2::new(2.0, 2.0), FRAC_PI_2);
+    // Ahead (+y in the map), left (-x), behind, right: a weak plume rising ahead.
+    let positions = [
+        Point2::new(2.0, 2.1),
+        Point2::new(1.9, 2.0),
+        Point2::new(2.0, 1.9),
+        Point2::new(2.1, 2.0),
+    ];
+    let mut image = vec![0.0; L * M];
+    enc.encode(
+        &robot,
+        &positions,
+        &[0.0104, 0.0102, 0.0100, 0.0102],
+        &mut image,
+    )
+    .unwrap();
+    assert!((image[180] - 1.0).abs() < 1e-5, "strongest sample is 1");
+    assert!((image[270] - 0.5).abs() < 1e-5, "midway sample is 0.5");
+    assert!((image[90] - 0.5).abs() < 1e-5);
+    assert_eq!(image[0], 0.0, "weakest sample is 0");
+    // The same shape a hundred times stronger draws the same image: only the spread counts.
+    let mut strong = vec![0.0; L * M];
+    enc.encode(&robot, &positions, &[1.04, 1.02, 1.00, 1.02], &mut strong)
+        .unwrap();
+    assert!(image.iter().zip(&strong).all(|(a, b)| (a - b).abs() < 1e-5));
+    // A flat ring (spread within rounding) has no direction: the image is blank.
+    let flat = 0.3_f64;
+    enc.encode(
+        &robot,
+        &positions,
+        &[flat, flat, flat * (1.0 + 1e-12), flat],
+        &mut image,
+    )
+    .unwrap();
+    assert!(image.iter().all(|&v| v == 0.0));
+    enc.encode(&robot, &positions, &[0.0; 4], &mut image)
+        .unwrap();
+    assert!(image.iter().all(|&v| v == 0.0));
+}
+
+#[test]
+fn concentration_scale_reads_from_toml_and_rejects_bad_fixed_scale() {
+    for (text, scale) in [
+        ("", ConcentrationScale::RingRange),
+        ("scale = \"ring_range\"", ConcentrationScale::RingRange),
+        ("scale = \"running_max\"", ConcentrationScale::RunningMax),
+        ("scale = { fixed = 10.0 }", ConcentrationScale::Fixed(10.0)),
+    ] {
+        let config: ConcentrationImageConfig = toml::from_str(text).unwrap();
+        assert_eq!(config.scale, scale, "{text}");
+        let back: ConcentrationImageConfig =
+            toml::from_str(&toml::to_string(&config).unwrap()).unwrap();
+        assert_eq!(back, config);
+    }
+    assert!(toml::from_str::<ConcentrationImageConfig>("scale = \"loudest\"").is_err());
+    for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+        let config = ConcentrationImageConfig {
+            scale: ConcentrationScale::Fixed(bad),
+            ..Default::default()
+        };
+        assert!(matches!(
+            ConcentrationImageEncoder::new(config, &RangeImageConfig::default()),
+            Err(EncodeError::InvalidConfig { .. })
+        ));
+    }
 }
