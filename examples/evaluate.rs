@@ -14,8 +14,8 @@ use anyhow::{Context, Result};
 use clap::Parser;
 use gasnav::expert::ExpertConfig;
 use gasnav::task::{
-    Evaluation, EvaluationConfig, GuidanceMode, Metrics, PRESETS, Preset, TableMode, evaluate,
-    table_ii, table_iii, write_episodes_csv,
+    Evaluation, EvaluationConfig, GuidanceMode, Metrics, PRESETS, PlumeModelConfig, Preset,
+    TableMode, evaluate, table_ii, table_iii, write_episodes_csv,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -52,6 +52,11 @@ struct Args {
     /// The safety shield's settings (`+shield`; not in the paper).
     #[command(flatten)]
     shield: common::ShieldArgs,
+    /// A TOML file holding one gas field (`gasnav_task::PlumeModelConfig`, the `[plume]` table of
+    /// a task.toml, e.g. `model = "grid"` with `[solver]` `wind_mps = [0.1, 0.0]`) used in every
+    /// preset instead of the paper's Gaussian (Table III only; not in the paper).
+    #[arg(long)]
+    plume: Option<PathBuf>,
     /// Lower bound on GFOA's Eq. 1 step, m (default: gasnav-task's 0.3 m; 0 = the paper's step).
     #[arg(long)]
     gfoa_min_step_m: Option<f64>,
@@ -88,6 +93,20 @@ fn main() -> Result<()> {
             .map(|n| Preset::by_name(n.trim()))
             .collect::<Result<_, _>>()?
     };
+    let plume: Option<PlumeModelConfig> = match &args.plume {
+        Some(path) => {
+            anyhow::ensure!(
+                mode == TableMode::GasSearch,
+                "--plume needs --table iii (Table II has no gas field)"
+            );
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            let plume = toml::from_str(&text)
+                .with_context(|| format!("{} is not a gas-field table", path.display()))?;
+            Some(plume)
+        }
+        None => None,
+    };
     let methods: Vec<String> = args
         .methods
         .split(',')
@@ -123,6 +142,9 @@ fn main() -> Result<()> {
         }
         if let Some(c) = args.lidar_columns {
             config.lidar.columns = c;
+        }
+        if let Some(p) = &plume {
+            config.plume = p.clone();
         }
         args.shield.apply(&mut config);
         if let (Some(m), ExpertConfig::Gfoa(g)) =
