@@ -57,6 +57,14 @@ struct Args {
     /// preset instead of the paper's Gaussian (Table III only; not in the paper).
     #[arg(long)]
     plume: Option<PathBuf>,
+    /// Additive Gaussian noise on every gas reading, in the field's concentration units (the
+    /// Gaussian's peak is 1; default 0: the paper's ideal sensors; not in the paper).
+    #[arg(long)]
+    sensor_noise: Option<f64>,
+    /// Multiplicative Gaussian noise on every gas reading, a fraction of the true reading
+    /// (default 0).
+    #[arg(long)]
+    sensor_noise_relative: Option<f64>,
     /// Lower bound on GFOA's Eq. 1 step, m (default: gasnav-task's 0.3 m; 0 = the paper's step).
     #[arg(long)]
     gfoa_min_step_m: Option<f64>,
@@ -145,6 +153,12 @@ fn main() -> Result<()> {
         }
         if let Some(p) = &plume {
             config.plume = p.clone();
+        }
+        if let Some(std) = args.sensor_noise {
+            config.sensor_noise.std = std;
+        }
+        if let Some(r) = args.sensor_noise_relative {
+            config.sensor_noise.relative_std = r;
         }
         args.shield.apply(&mut config);
         if let (Some(m), ExpertConfig::Gfoa(g)) =

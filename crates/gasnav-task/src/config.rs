@@ -182,6 +182,39 @@ impl Default for EpisodeConfig {
     }
 }
 
+/// Gaussian noise on every gas reading, C(t) and each ring sample, drawn independently per
+/// reading from the episode's own stream (`Component::SensorNoise`): the reading of a true
+/// concentration `c` is `max(0, c * (1 + relative_std * n1) + std * n2)`, `n1`, `n2` standard
+/// normal. Not in the paper, whose sensors are ideal; both zero (the default) reads `c` exactly
+/// and draws nothing.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SensorNoiseConfig {
+    /// Additive standard deviation, in the field's concentration units (the Gaussian's peak is
+    /// 1 by default).
+    pub std: f64,
+    /// Multiplicative standard deviation, a fraction of the true reading.
+    pub relative_std: f64,
+}
+
+impl SensorNoiseConfig {
+    /// Whether readings are exact (both deviations zero).
+    #[must_use]
+    pub fn is_ideal(&self) -> bool {
+        self.std == 0.0 && self.relative_std == 0.0
+    }
+
+    /// One noisy reading of the true concentration `c`.
+    pub fn read(&self, c: f64, rng: &mut impl rand::Rng) -> f64 {
+        if self.is_ideal() {
+            return c;
+        }
+        let n1: f64 = rng.sample(rand_distr::StandardNormal);
+        let n2: f64 = rng.sample(rand_distr::StandardNormal);
+        (c * self.relative_std.mul_add(n1, 1.0) + self.std * n2).max(0.0)
+    }
+}
+
 /// Everything that defines the task. `Default` is the paper's training scene S_r 4 x 4 m / 20
 /// boxes with GFOA guidance on the isotropic Gaussian field.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -199,6 +232,8 @@ pub struct TaskConfig {
     pub plume: PlumeModelConfig,
     /// The N gas sensors on a ring of radius L_c around the robot.
     pub sensors: SensorRingConfig,
+    /// Noise on every gas reading (default none: the paper's sensors are ideal).
+    pub sensor_noise: SensorNoiseConfig,
     /// Guidance mode and expert.
     pub guidance: TaskGuidanceConfig,
     /// Observation images.
@@ -225,6 +260,7 @@ impl Default for TaskConfig {
             lidar: LidarConfig::default(),
             plume: PlumeModelConfig::default(),
             sensors: SensorRingConfig::default(),
+            sensor_noise: SensorNoiseConfig::default(),
             guidance: TaskGuidanceConfig::default(),
             image: ImageConfig::default(),
             reward: RewardConfig::default(),
@@ -311,6 +347,14 @@ impl TaskConfig {
             }
         }
         self.sensors.validate().map_err(|e| invalid("sensors", e))?;
+        for (field, v) in [
+            ("sensor_noise.std", self.sensor_noise.std),
+            ("sensor_noise.relative_std", self.sensor_noise.relative_std),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(invalid(field, "must be finite and >= 0"));
+            }
+        }
         self.guidance
             .expert
             .validate()

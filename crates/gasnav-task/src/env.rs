@@ -79,6 +79,8 @@ struct Episode {
     world: World,
     field: Option<Box<dyn ConcentrationField + Send>>,
     lidar_rng: ChaCha8Rng,
+    /// Gas-sensor noise (`Component::SensorNoise`).
+    noise_rng: ChaCha8Rng,
     area: Option<SearchArea>,
     steps_on_goal: u32,
     done: bool,
@@ -324,22 +326,24 @@ impl GasSearchEnv {
 
     /// Reads C(t) and the ring into `info` (zeros without a field).
     fn read_gas(&mut self) -> Result<()> {
-        let Some(episode) = self.episode.as_ref() else {
+        let Some(episode) = self.episode.as_mut() else {
             return Err(TaskError::NotReset);
         };
         let pose = episode.world.pose();
         let centre = pose.position();
+        let noise = self.config.sensor_noise;
         self.info.ring.clear();
         match episode.field.as_deref() {
             Some(field) => {
-                self.info.concentration = self.ring.read_center(field, &centre);
+                let rng = &mut episode.noise_rng;
+                self.info.concentration = noise.read(self.ring.read_center(field, &centre), rng);
                 self.ring
                     .sample(field, &centre, pose.yaw_rad, &mut self.plume_ring)?;
                 for s in &self.plume_ring {
                     self.info.ring.push(RingReading {
                         position: Point2::new(s.position_m.x, s.position_m.y),
                         bearing_rad: s.bearing_rad,
-                        concentration: s.concentration,
+                        concentration: noise.read(s.concentration, rng),
                     });
                 }
             }
@@ -472,6 +476,7 @@ impl GasSearchEnv {
             world,
             field,
             lidar_rng: component_rng(seed, Component::Lidar),
+            noise_rng: component_rng(seed, Component::SensorNoise),
             area,
             steps_on_goal: 0,
             done: false,

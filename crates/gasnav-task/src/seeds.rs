@@ -60,12 +60,14 @@ pub enum Component {
     Scene,
     /// The expert's own randomness (GFOA's Cauchy draws, tumbles).
     Expert,
-    /// Gas-sensor noise and filament plume randomness.
+    /// The gas field's own randomness (filament plumes).
     Gas,
     /// LiDAR range noise.
     Lidar,
     /// A stochastic policy (random baseline, sampled SAC actions).
     Policy,
+    /// Gas-sensor noise ([`SensorNoiseConfig`](crate::SensorNoiseConfig)).
+    SensorNoise,
 }
 
 impl Component {
@@ -76,6 +78,7 @@ impl Component {
             Self::Gas => 3,
             Self::Lidar => 4,
             Self::Policy => 5,
+            Self::SensorNoise => 6,
         }
     }
 }

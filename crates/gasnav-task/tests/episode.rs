@@ -5,8 +5,8 @@ use gasnav_expert::ExpertConfig;
 use gasnav_sac::Environment;
 use gasnav_sim::{Action, Pose2, SceneConfig};
 use gasnav_task::{
-    EpisodeOutcome, GasSearchEnv, GuidanceMode, Policy, PolicyInput, TaskConfig, TaskError,
-    TraditionPolicy, VfhConfig, run_episode,
+    EpisodeOutcome, GasSearchEnv, GuidanceMode, Policy, PolicyInput, SensorNoiseConfig, TaskConfig,
+    TaskError, TraditionPolicy, VfhConfig, run_episode,
 };
 
 /// An empty 4 x 4 m room with the oracle as the expert.
@@ -270,6 +270,70 @@ fn every_plume_model_runs_in_the_environment() {
                 assert!(readings > 0.0);
             }
             _ => {}
+        }
+    }
+}
+
+#[test]
+fn sensor_noise_is_seeded_non_negative_and_off_by_default() {
+    let readings = |noise: SensorNoiseConfig, seed: u64| {
+        let mut config = gasnav_task::preset_config("sr-4x4-10").unwrap();
+        config.sensor_noise = noise;
+        let mut env = GasSearchEnv::new(config).unwrap();
+        env.reset(seed).unwrap();
+        let mut out = vec![env.info().source.x, env.info().source.y];
+        for _ in 0..5 {
+            let info = env.info();
+            out.push(info.concentration);
+            out.extend(info.ring.iter().map(|r| r.concentration));
+            if !env.is_running() {
+                break;
+            }
+            env.step(Action::TurnLeft.index()).unwrap();
+        }
+        out
+    };
+    let ideal = readings(SensorNoiseConfig::default(), 3);
+    let noise = SensorNoiseConfig {
+        std: 0.05,
+        relative_std: 0.1,
+    };
+    let noisy = readings(noise, 3);
+    assert_eq!(noisy, readings(noise, 3), "same seed, same noise");
+    assert_ne!(noisy, readings(noise, 4));
+    assert_eq!(ideal.len(), noisy.len());
+    assert!(noisy.iter().all(|&c| c.is_finite() && c >= 0.0));
+    let differ = ideal.iter().zip(&noisy).filter(|(a, b)| a != b).count();
+    assert!(
+        differ > ideal.len() / 2,
+        "{differ} of {} readings noisy",
+        ideal.len()
+    );
+    // The noise has its own stream: the scene, the pose and the exact field are untouched.
+    let mean_abs = ideal
+        .iter()
+        .zip(&noisy)
+        .map(|(a, b)| (a - b).abs())
+        .sum::<f64>()
+        / ideal.len() as f64;
+    assert!(mean_abs < 0.2, "{mean_abs}");
+    for bad in [-0.1, f64::NAN, f64::INFINITY] {
+        for noise in [
+            SensorNoiseConfig {
+                std: bad,
+                relative_std: 0.0,
+            },
+            SensorNoiseConfig {
+                std: 0.0,
+                relative_std: bad,
+            },
+        ] {
+            let mut config = TaskConfig::default();
+            config.sensor_noise = noise;
+            assert!(matches!(
+                GasSearchEnv::new(config),
+                Err(TaskError::InvalidConfig { .. })
+            ));
         }
     }
 }
