@@ -14,7 +14,9 @@ use anyhow::{Context, Result};
 use clap::Parser;
 use gasnav::expert::{ExpertConfig, GfoaConfig};
 use gasnav::record::{Episode, RecordConfig, RecordWriter, TrajectoryPlotStyle, plot_trajectory};
-use gasnav::task::{GasSearchEnv, TaskConfig, evaluation_seed, preset_config, run_episode};
+use gasnav::task::{
+    GasSearchEnv, GuidanceMode, TaskConfig, evaluation_seed, preset_config, run_episode,
+};
 use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
@@ -27,12 +29,13 @@ struct Args {
     #[arg(long)]
     config: Option<PathBuf>,
     /// Method: auto (the shipped policy behind the safety shield if a policy is shipped, else
-    /// tradition), tradition, greedy, random, sac (the policy alone, as in the paper); a
-    /// `+shield` suffix (e.g. `sac+shield`, `greedy+shield`) adds the swept-footprint safety
+    /// tradition), tradition, greedy, random, sac (the policy alone, as in the paper), raw (the
+    /// shipped Raw Data baseline, reading raw ring concentrations); a `+shield` suffix (e.g. `sac+shield`, `greedy+shield`) adds the swept-footprint safety
     /// shield (not in the paper).
     #[arg(long, default_value = "auto")]
     method: String,
-    /// Policy checkpoint directory for `sac` (actor.safetensors + network.json).
+    /// Policy checkpoint directory for `sac` or `raw` (actor.safetensors + network.json;
+    /// default: `policies/default/` or `policies/raw/`).
     #[arg(long)]
     checkpoint: Option<PathBuf>,
     /// Expert overriding the preset's: gfoa, gfoa-plain, oracle.
@@ -100,9 +103,17 @@ fn main() -> Result<()> {
             args.method.clone(),
             args.checkpoint.clone().or_else(common::shipped_policy),
         ),
+        "raw" => (
+            args.method.clone(),
+            args.checkpoint.clone().or_else(common::shipped_raw_policy),
+        ),
         _ => (args.method.clone(), args.checkpoint.clone()),
     };
-    if common::base_method(&method) == "sac" && args.config.is_none() {
+    // The Raw Data policy reads raw concentrations instead of the guidance image K.
+    if common::base_method(&method) == "raw" {
+        config = config.with_mode(GuidanceMode::RawData);
+    }
+    if matches!(common::base_method(&method), "sac" | "raw") && args.config.is_none() {
         config = common::with_policy_images(config, checkpoint.as_deref())?;
     }
     let mut policy = common::make_policy(

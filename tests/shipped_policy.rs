@@ -1,24 +1,31 @@
-//! The shipped policy in `policies/default/` loads with the public API (gasnav-sac's
-//! `load_actor` through gasnav-task's `SacPolicy`), matches its recorded task's frame shape, and
-//! drives a fixed easy episode (S_r 4x4/10, GFOA guidance, the policy's own image settings)
+//! The shipped policies, the integrated one in `policies/default/` and the Raw Data baseline in
+//! `policies/raw/`, load with the public API (gasnav-sac's `load_actor` through gasnav-task's
+//! `SacPolicy`), match their recorded tasks' frame shape, and drive a fixed easy episode (S_r
+//! 4x4/10; GFOA guidance or raw concentrations; the policy's own image settings)
 //! deterministically to the source.
 #![allow(clippy::unwrap_used, reason = "test helpers")]
 
 use gasnav::sac::{ActionSelection, Environment, NetworkConfig, load_actor};
 use gasnav::task::{
-    EpisodeOutcome, EpisodeSummary, GasSearchEnv, SacPolicy, TaskConfig, evaluation_seed,
-    preset_config, run_episode,
+    EpisodeOutcome, EpisodeSummary, GasSearchEnv, GuidanceMode, SacPolicy, TaskConfig,
+    evaluation_seed, preset_config, run_episode,
 };
 use std::path::{Path, PathBuf};
 
-fn policy_dir() -> PathBuf {
+/// The shipped policies: directory under `policies/` and the guidance mode they read.
+const SHIPPED: [(&str, GuidanceMode); 2] = [
+    ("default", GuidanceMode::Expert),
+    ("raw", GuidanceMode::RawData),
+];
+
+fn policy_dir(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("policies")
-        .join("default")
+        .join(name)
 }
 
-fn network() -> NetworkConfig {
-    let text = std::fs::read_to_string(policy_dir().join("network.json")).unwrap();
+fn network(name: &str) -> NetworkConfig {
+    let text = std::fs::read_to_string(policy_dir(name).join("network.json")).unwrap();
     serde_json::from_str(&text).unwrap()
 }
 
@@ -26,22 +33,22 @@ fn network() -> NetworkConfig {
 const SEED_INDEX: u32 = 0;
 const EPISODE: u32 = 0;
 
-/// The sr-4x4-10 preset seen through the shipped policy's images (its `task.toml` `[image]`).
-fn easy_config() -> TaskConfig {
-    let mut config = preset_config("sr-4x4-10").unwrap();
-    config.image = TaskConfig::from_toml_file(&policy_dir().join("task.toml"))
+/// The sr-4x4-10 preset seen through a shipped policy's images (its `task.toml` `[image]`).
+fn easy_config(name: &str, mode: GuidanceMode) -> TaskConfig {
+    let mut config = preset_config("sr-4x4-10").unwrap().with_mode(mode);
+    config.image = TaskConfig::from_toml_file(&policy_dir(name).join("task.toml"))
         .unwrap()
         .image;
     config
 }
 
-fn run_once() -> EpisodeSummary {
-    let config = easy_config();
+fn run_once(name: &str, mode: GuidanceMode) -> EpisodeSummary {
+    let config = easy_config(name, mode);
     let mut env = GasSearchEnv::new(config).unwrap();
     let mut policy = SacPolicy::load(
-        "shipped",
-        &policy_dir().join("actor.safetensors"),
-        &network(),
+        name,
+        &policy_dir(name).join("actor.safetensors"),
+        &network(name),
         env.spec(),
         ActionSelection::Greedy,
     )
@@ -58,7 +65,14 @@ fn run_once() -> EpisodeSummary {
 
 #[test]
 fn shipped_task_config_matches_the_presets_frame_shape() {
-    let shipped = TaskConfig::from_toml_file(&policy_dir().join("task.toml")).unwrap();
+    for (name, mode) in SHIPPED {
+        check_frame_shape(name, mode);
+    }
+}
+
+fn check_frame_shape(name: &str, mode: GuidanceMode) {
+    let shipped = TaskConfig::from_toml_file(&policy_dir(name).join("task.toml")).unwrap();
+    assert_eq!(shipped.guidance.mode, mode, "{name}");
     let shipped_spec = GasSearchEnv::new(shipped).unwrap().spec();
     // Every preset's frame shape (the policy's image settings only rescale values).
     let preset_spec = GasSearchEnv::new(preset_config("sr-4x4-10").unwrap())
@@ -66,8 +80,8 @@ fn shipped_task_config_matches_the_presets_frame_shape() {
         .spec();
     assert_eq!(shipped_spec, preset_spec);
     let actor = load_actor(
-        policy_dir().join("actor.safetensors"),
-        &network(),
+        policy_dir(name).join("actor.safetensors"),
+        &network(name),
         shipped_spec,
         4,
     )
@@ -77,7 +91,7 @@ fn shipped_task_config_matches_the_presets_frame_shape() {
     let wrong = NetworkConfig::paper();
     assert!(
         load_actor(
-            policy_dir().join("actor.safetensors"),
+            policy_dir(name).join("actor.safetensors"),
             &wrong,
             shipped_spec,
             4
@@ -87,9 +101,15 @@ fn shipped_task_config_matches_the_presets_frame_shape() {
 }
 
 #[test]
-fn shipped_policy_reaches_the_source_on_a_fixed_easy_episode_deterministically() {
-    let a = run_once();
-    let b = run_once();
+fn shipped_policies_reach_the_source_on_a_fixed_easy_episode_deterministically() {
+    for (name, mode) in SHIPPED {
+        check_easy_episode(name, mode);
+    }
+}
+
+fn check_easy_episode(name: &str, mode: GuidanceMode) {
+    let a = run_once(name, mode);
+    let b = run_once(name, mode);
     assert_eq!(a.outcome, b.outcome);
     assert_eq!(a.steps, b.steps);
     assert_eq!(a.episode_return.to_bits(), b.episode_return.to_bits());
@@ -97,7 +117,7 @@ fn shipped_policy_reaches_the_source_on_a_fixed_easy_episode_deterministically()
     assert_eq!(
         a.outcome,
         EpisodeOutcome::Success,
-        "the shipped policy should find the source of this easy episode: {a:?}"
+        "the shipped policy {name} should find the source of this easy episode: {a:?}"
     );
     assert!(a.final_distance_m < 0.2 + 1e-9, "{a:?}");
     assert!(a.steps < 200);
