@@ -147,6 +147,19 @@ fn bad_inputs_are_typed_errors() {
     assert!(GuidanceEncoder::new(config, &RangeImageConfig::default()).is_err());
 }
 
+/// A robot at (2, 2) facing +y and four ring samples at radius 0.1: ahead (+y in the map),
+/// left (-x), behind, right.
+fn four_ring_samples() -> (Isometry2<f64>, [Point2<f64>; 4]) {
+    let robot = Isometry2::new(Vector2::new(2.0, 2.0), FRAC_PI_2);
+    let positions = [
+        Point2::new(2.0, 2.1),
+        Point2::new(1.9, 2.0),
+        Point2::new(2.0, 1.9),
+        Point2::new(2.1, 2.0),
+    ];
+    (robot, positions)
+}
+
 #[test]
 fn concentration_image_bands_and_running_max() {
     let image_config = RangeImageConfig {
@@ -158,14 +171,7 @@ fn concentration_image_bands_and_running_max() {
         scale: ConcentrationScale::RunningMax,
     };
     let mut enc = ConcentrationImageEncoder::new(config, &image_config).unwrap();
-    let robot = Isometry2::new(Vector2::new(2.0, 2.0), FRAC_PI_2);
-    // Four ring samples at radius 0.1: ahead (+y in the map), left (-x), behind, right.
-    let positions = [
-        Point2::new(2.0, 2.1),
-        Point2::new(1.9, 2.0),
-        Point2::new(2.0, 1.9),
-        Point2::new(2.1, 2.0),
-    ];
+    let (robot, positions) = four_ring_samples();
     let mut image = vec![0.0; L * M];
     enc.encode(&robot, &positions, &[4.0, 2.0, 1.0, 0.0], &mut image)
         .unwrap();
@@ -236,14 +242,8 @@ fn concentration_image_ring_range_stretches_each_ring() {
     let mut enc =
         ConcentrationImageEncoder::new(ConcentrationImageConfig::default(), &image_config).unwrap();
     assert_eq!(enc.scale(), None);
-    let robot = Isometry2::new(Vector2::new(2.0, 2.0), FRAC_PI_2);
-    // Ahead (+y in the map), left (-x), behind, right: a weak plume rising ahead.
-    let positions = [
-        Point2::new(2.0, 2.1),
-        Point2::new(1.9, 2.0),
-        Point2::new(2.0, 1.9),
-        Point2::new(2.1, 2.0),
-    ];
+    // A weak plume rising ahead.
+    let (robot, positions) = four_ring_samples();
     let mut image = vec![0.0; L * M];
     enc.encode(
         &robot,
