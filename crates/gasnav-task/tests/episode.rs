@@ -328,8 +328,10 @@ fn sensor_noise_is_seeded_non_negative_and_off_by_default() {
                 relative_std: bad,
             },
         ] {
-            let mut config = TaskConfig::default();
-            config.sensor_noise = noise;
+            let config = TaskConfig {
+                sensor_noise: noise,
+                ..TaskConfig::default()
+            };
             assert!(matches!(
                 GasSearchEnv::new(config),
                 Err(TaskError::InvalidConfig { .. })
