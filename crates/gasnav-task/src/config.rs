@@ -198,6 +198,22 @@ pub struct SensorNoiseConfig {
 }
 
 impl SensorNoiseConfig {
+    /// Checks both deviations.
+    ///
+    /// # Errors
+    /// [`TaskError::InvalidConfig`] naming a negative or non-finite deviation.
+    pub fn validate(&self) -> Result<()> {
+        for (field, v) in [
+            ("sensor_noise.std", self.std),
+            ("sensor_noise.relative_std", self.relative_std),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(invalid(field, "must be finite and >= 0"));
+            }
+        }
+        Ok(())
+    }
+
     /// Whether readings are exact (both deviations zero).
     #[must_use]
     pub fn is_ideal(&self) -> bool {
@@ -347,14 +363,7 @@ impl TaskConfig {
             }
         }
         self.sensors.validate().map_err(|e| invalid("sensors", e))?;
-        for (field, v) in [
-            ("sensor_noise.std", self.sensor_noise.std),
-            ("sensor_noise.relative_std", self.sensor_noise.relative_std),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(invalid(field, "must be finite and >= 0"));
-            }
-        }
+        self.sensor_noise.validate()?;
         self.guidance
             .expert
             .validate()

@@ -572,17 +572,21 @@ mod tests {
     fn a_low_box_below_the_lowest_beam_is_remembered_until_seen_again_or_too_old() {
         let mut memory = ScanMemory::default();
         let box_face = face(0.6);
+        // The robot at the origin sees the box 0.6 m ahead: nothing to remember.
+        let seen_from_origin = |memory: &mut ScanMemory, step: u32| {
+            assert!(
+                added(
+                    memory,
+                    &info(step, Pose2::new(0.0, 0.0, 0.0)),
+                    &box_face,
+                    LOW_M
+                )
+                .is_empty()
+            );
+        };
         // Seen from 0.6 m; then the robot drives up to 0.25 m, where the lowest beam passes over
         // it and the scan is empty.
-        assert!(
-            added(
-                &mut memory,
-                &info(1, Pose2::new(0.0, 0.0, 0.0)),
-                &box_face,
-                LOW_M
-            )
-            .is_empty()
-        );
+        seen_from_origin(&mut memory, 1);
         let close = Pose2::new(0.35, 0.0, 0.0);
         let remembered = added(&mut memory, &info(2, close), &[], LOW_M);
         assert_eq!(remembered.len(), box_face.len());
@@ -597,15 +601,7 @@ mod tests {
         assert!(added(&mut memory, &info(5, close), &[], LOW_M).is_empty());
         // Remembered for `blind_memory_s` (10 s = 20 steps) of moving at most (here the robot
         // keeps turning a little, the box still hidden).
-        assert!(
-            added(
-                &mut memory,
-                &info(6, Pose2::new(0.0, 0.0, 0.0)),
-                &box_face,
-                LOW_M
-            )
-            .is_empty()
-        );
+        seen_from_origin(&mut memory, 6);
         let creeping = |step: u32| Pose2::new(0.35, 0.0, 0.001 * f64::from(step));
         let kept: Vec<usize> = (7..=28)
             .map(|step| added(&mut memory, &info(step, creeping(step)), &[], LOW_M).len())
@@ -613,15 +609,7 @@ mod tests {
         assert_eq!(kept.iter().filter(|&&n| n == box_face.len()).count(), 20);
         assert_eq!(kept.last(), Some(&0));
         // A parked robot's memory does not age: 40 steps (20 s) without a change of pose.
-        assert!(
-            added(
-                &mut memory,
-                &info(29, Pose2::new(0.0, 0.0, 0.0)),
-                &box_face,
-                LOW_M
-            )
-            .is_empty()
-        );
+        seen_from_origin(&mut memory, 29);
         let kept: Vec<usize> = (30..=70)
             .map(|step| added(&mut memory, &info(step, close), &[], LOW_M).len())
             .collect();
