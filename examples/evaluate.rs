@@ -179,7 +179,7 @@ fn main() -> Result<()> {
                 _ => (config.clone(), checkpoint.as_deref()),
             };
             let cell_config = if matches!(base, "sac" | "raw") {
-                common::with_policy_images(cell_config, cell_checkpoint)?
+                common::with_policy_inputs(cell_config, cell_checkpoint)?
             } else {
                 cell_config
             };

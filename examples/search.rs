@@ -114,7 +114,7 @@ fn main() -> Result<()> {
         config = config.with_mode(GuidanceMode::RawData);
     }
     if matches!(common::base_method(&method), "sac" | "raw") && args.config.is_none() {
-        config = common::with_policy_images(config, checkpoint.as_deref())?;
+        config = common::with_policy_inputs(config, checkpoint.as_deref())?;
     }
     let mut policy = common::make_policy(
         &method,

@@ -3,7 +3,10 @@
 //! Phase 1 trains on S_r 4x4/20 with the true source as the local goal (the oracle expert),
 //! phase 2 on the same scene with GFOA's local goals, and an optional phase 3 on the dynamic
 //! scene S_d. `--method raw` trains the paper's "Method of Raw Data" instead (raw ring
-//! concentrations as the second image channel, no expert) on the same schedule.
+//! concentrations as the second image channel, no expert) on the same schedule, and
+//! `--method expert-raw` ours with the raw concentrations as a third channel beside K.
+//! `--reward-goal source` pays the reward for approaching the true source instead of the local
+//! goal (not in the paper).
 //!
 //! ```sh
 //! # the default run (1500 + 500 episodes, default network) into out/train:
@@ -40,8 +43,8 @@ use gasnav::sac::{
 use gasnav::sim::Action;
 use gasnav::task::{
     EpisodeOutcome, EvaluationConfig, FootprintGuard, GasSearchEnv, GuidanceMode, Policy,
-    PolicyInput, Preset, SacPolicy, SeedRole, Shielded, TableMode, TaskConfig, TaskError, evaluate,
-    training_seed,
+    PolicyInput, Preset, RewardGoal, SacPolicy, SeedRole, Shielded, TableMode, TaskConfig,
+    TaskError, evaluate, training_seed,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
@@ -58,6 +61,27 @@ enum Method {
     Ours,
     /// The paper's "Method of Raw Data": raw ring concentrations, no expert.
     Raw,
+    /// Not in the paper: ours with the raw-concentration image as a third channel beside K
+    /// (`GuidanceMode::ExpertAndRaw`), on ours' schedule (oracle, then GFOA).
+    ExpertRaw,
+}
+
+/// `--reward-goal` (gasnav-task's `RewardGoal`, which does not depend on clap).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum RewardGoalArg {
+    /// The local goal behind K (the paper).
+    Guidance,
+    /// The true source, whatever the guidance.
+    Source,
+}
+
+impl From<RewardGoalArg> for RewardGoal {
+    fn from(a: RewardGoalArg) -> Self {
+        match a {
+            RewardGoalArg::Guidance => Self::Guidance,
+            RewardGoalArg::Source => Self::Source,
+        }
+    }
 }
 
 /// Network architecture preset.
@@ -120,6 +144,10 @@ struct TrainConfig {
     /// Reward for reaching the source, added to that step in every phase (gasnav-task's
     /// `EpisodeConfig::success_reward`; not in the paper). `None` = 0, the paper.
     success_reward: Option<f64>,
+    /// What the reward measures progress to in every phase (gasnav-task's
+    /// `TaskGuidanceConfig::reward_goal`): `None` = the local goal behind K, the paper;
+    /// `source` pays for approaching the true source whatever the guidance.
+    reward_goal: Option<RewardGoal>,
     /// Evaluate the greedy actor every this many training episodes (0 = never).
     eval_every_episodes: u64,
     /// Independent held-out seeds per periodic evaluation (count).
@@ -159,6 +187,7 @@ impl Default for TrainConfig {
             range_normalisation_m: None,
             shield_penalty: None,
             success_reward: None,
+            reward_goal: None,
             eval_every_episodes: 100,
             eval_seeds: 2,
             eval_episodes: 25,
@@ -282,6 +311,10 @@ struct Args {
     /// Reward for reaching the source, in every phase (not in the paper; default 0).
     #[arg(long)]
     success_reward: Option<f64>,
+    /// What the reward measures progress to: `guidance` (the local goal behind K, the paper)
+    /// or `source` (the true source; not in the paper).
+    #[arg(long, value_enum)]
+    reward_goal: Option<RewardGoalArg>,
     /// Evaluate every this many episodes (0 = never).
     #[arg(long)]
     eval_every: Option<u64>,
@@ -371,6 +404,7 @@ impl Args {
         c.range_normalisation_m = self.range_normalisation_m.or(c.range_normalisation_m);
         c.shield_penalty = self.shield_penalty.or(c.shield_penalty);
         c.success_reward = self.success_reward.or(c.success_reward);
+        c.reward_goal = self.reward_goal.map(RewardGoal::from).or(c.reward_goal);
         if self.safe_distance_m.is_some()
             || self.obstacle_gain.is_some()
             || self.guide_gain.is_some()
@@ -426,6 +460,9 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
         if let Some(r) = c.success_reward {
             t.episode.success_reward = r;
         }
+        if let Some(g) = c.reward_goal {
+            t.guidance.reward_goal = g;
+        }
         t
     };
     let mut train = Preset::by_name(&c.preset)?.config(TableMode::GasSearch);
@@ -445,16 +482,24 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
     }
     let dynamic = Preset::by_name(&c.dynamic_preset)?.config(TableMode::GasSearch);
     let list = match c.method {
-        Method::Ours => vec![
-            (
-                "oracle",
-                train.clone().with_expert(ExpertConfig::Oracle),
-                c.phase1_episodes,
-            ),
-            ("gfoa", train.clone(), c.phase2_episodes),
-            ("dynamic", dynamic, c.dynamic_episodes),
-            ("gfoa-final", train, c.final_episodes),
-        ],
+        Method::Ours | Method::ExpertRaw => {
+            let mode = if c.method == Method::ExpertRaw {
+                GuidanceMode::ExpertAndRaw
+            } else {
+                GuidanceMode::Expert
+            };
+            let train = train.with_mode(mode);
+            vec![
+                (
+                    "oracle",
+                    train.clone().with_expert(ExpertConfig::Oracle),
+                    c.phase1_episodes,
+                ),
+                ("gfoa", train.clone(), c.phase2_episodes),
+                ("dynamic", dynamic.with_mode(mode), c.dynamic_episodes),
+                ("gfoa-final", train, c.final_episodes),
+            ]
+        }
         Method::Raw => {
             let raw = train.with_mode(GuidanceMode::RawData);
             vec![

@@ -56,14 +56,20 @@ pub(crate) fn shipped_policy() -> Option<PathBuf> {
     (dir.join("actor.safetensors").is_file() && dir.join("network.json").is_file()).then_some(dir)
 }
 
-/// `config` with the observation images (`[image]`) of the task the policy in `dir` was trained
-/// on, when `dir` has a `task.toml`: a policy must see the images it was trained to read (shape
-/// and normalisation), whatever the scene.
-pub(crate) fn with_policy_images(mut config: TaskConfig, dir: Option<&Path>) -> Result<TaskConfig> {
+/// `config` with the inputs of the policy in `dir`, when `dir` has a `task.toml`: its
+/// observation images (`[image]`: shape and normalisation) and, when both the policy's task and
+/// `config` take their goals from the expert, its frame layout (`guidance.mode`: K alone, or K
+/// and the raw-concentration image). A policy must see the images it was trained to read,
+/// whatever the scene and the expert.
+pub(crate) fn with_policy_inputs(mut config: TaskConfig, dir: Option<&Path>) -> Result<TaskConfig> {
     if let Some(dir) = dir
         && dir.join("task.toml").is_file()
     {
-        config.image = TaskConfig::from_toml_file(&dir.join("task.toml"))?.image;
+        let trained = TaskConfig::from_toml_file(&dir.join("task.toml"))?;
+        config.image = trained.image;
+        if trained.guidance.mode.uses_expert() && config.guidance.mode.uses_expert() {
+            config.guidance.mode = trained.guidance.mode;
+        }
     }
     Ok(config)
 }

@@ -30,7 +30,7 @@ use gasnav_reward::RewardConfig;
 use gasnav_sim::{LidarConfig, SceneConfig, WorldConfig};
 use serde::{Deserialize, Serialize};
 
-/// Where the local goal comes from, and what the second image channel shows.
+/// Where the local goal comes from, and what the frame's channels after E show.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum GuidanceMode {
@@ -45,6 +45,54 @@ pub enum GuidanceMode {
     /// the ring samples. The reward still needs a goal: it is the true source (privileged
     /// information in the training signal only; the policy never sees it).
     RawData,
+    /// Not in the paper: the expert's guidance image K as in [`Expert`](Self::Expert), and the
+    /// raw-concentration image of [`RawData`](Self::RawData) as a third channel. The policy sees
+    /// both what the expert concluded from the ring and the ring itself, so "expert + raw"
+    /// against "raw" isolates what the expert adds.
+    ExpertAndRaw,
+}
+
+impl GuidanceMode {
+    /// Whether goals come from the configured expert (else they are the source).
+    #[must_use]
+    pub const fn uses_expert(self) -> bool {
+        matches!(self, Self::Expert | Self::ExpertAndRaw)
+    }
+
+    /// Image channels of a frame: E, then K and/or the raw-concentration image.
+    #[must_use]
+    pub const fn channels(self) -> usize {
+        match self {
+            Self::Expert | Self::NavigationOnly | Self::RawData => 2,
+            Self::ExpertAndRaw => 3,
+        }
+    }
+
+    /// Whether a frame holds the guidance image K.
+    #[must_use]
+    pub const fn has_guidance_image(self) -> bool {
+        !matches!(self, Self::RawData)
+    }
+
+    /// Whether a frame holds the raw-concentration image.
+    #[must_use]
+    pub const fn has_concentration_image(self) -> bool {
+        matches!(self, Self::RawData | Self::ExpertAndRaw)
+    }
+}
+
+/// The goal the reward's guide and goal terms (Eq. 10–12) measure progress to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RewardGoal {
+    /// The current local goal, the one behind K (the paper). Navigation-only and Raw Data modes
+    /// have the source as their goal.
+    #[default]
+    Guidance,
+    /// The true source, whatever the guidance (not in the paper): privileged information in the
+    /// training signal only, as Raw Data's reward already uses; the policy never sees it. With
+    /// it the policy is paid for finding the source, not for following the expert.
+    Source,
 }
 
 /// Guidance: the mode and the expert it uses.
@@ -53,7 +101,8 @@ pub enum GuidanceMode {
 pub struct TaskGuidanceConfig {
     /// Where goals come from.
     pub mode: GuidanceMode,
-    /// The expert of [`GuidanceMode::Expert`] (ignored by the other modes).
+    /// The expert of [`GuidanceMode::Expert`] and [`GuidanceMode::ExpertAndRaw`] (ignored by
+    /// the other modes).
     pub expert: ExpertConfig,
     /// Ask the expert for a new goal after this many control steps on one goal (count), even
     /// if it was not reached; `None` uses the expert's own hint
@@ -63,6 +112,9 @@ pub struct TaskGuidanceConfig {
     pub goal_reached_m: f64,
     /// Clamp goals into the room shrunk by this margin, m (keeps goals off the walls).
     pub wall_margin_m: f64,
+    /// What the reward measures progress to (a training knob: SNR, CR and NT do not depend on
+    /// it).
+    pub reward_goal: RewardGoal,
 }
 
 /// Lower bound on GFOA's Eq. 1 step used by the task, m: above the goal tolerance L_g (0.2 m),
@@ -82,6 +134,7 @@ impl Default for TaskGuidanceConfig {
             max_steps_per_goal: None,
             goal_reached_m: 0.2,
             wall_margin_m: 0.15,
+            reward_goal: RewardGoal::Guidance,
         }
     }
 }
@@ -134,7 +187,7 @@ pub struct ImageConfig {
     pub range: RangeImageConfig,
     /// Guidance image K (band half-width H_d, normalisation distance).
     pub guidance: GuidanceConfig,
-    /// Raw-concentration image of [`GuidanceMode::RawData`].
+    /// Raw-concentration image of [`GuidanceMode::RawData`] and [`GuidanceMode::ExpertAndRaw`].
     pub concentration: ConcentrationImageConfig,
     /// Frames a policy reads per decision (count; the paper: 3).
     pub history: usize,
@@ -333,10 +386,13 @@ impl TaskConfig {
         self
     }
 
-    /// The same config with `expert` in [`GuidanceMode::Expert`].
+    /// The same config with `expert` proposing the goals: the mode becomes
+    /// [`GuidanceMode::Expert`] unless it already uses an expert.
     #[must_use]
     pub fn with_expert(mut self, expert: ExpertConfig) -> Self {
-        self.guidance.mode = GuidanceMode::Expert;
+        if !self.guidance.mode.uses_expert() {
+            self.guidance.mode = GuidanceMode::Expert;
+        }
         self.guidance.expert = expert;
         self
     }
@@ -455,6 +511,29 @@ mod tests {
             matches!(c.plume, PlumeModelConfig::Gaussian(g) if (g.sigma_m - 1.5).abs() < 1e-12)
         );
         assert_eq!(c.scene, SceneConfig::default());
+    }
+
+    #[test]
+    fn expert_and_raw_mode_and_reward_goal_parse() {
+        let c = TaskConfig::from_toml_str(
+            "[guidance]\nmode = \"expert_and_raw\"\nreward_goal = \"source\"\n",
+        )
+        .unwrap();
+        assert_eq!(c.guidance.mode, GuidanceMode::ExpertAndRaw);
+        assert_eq!(c.guidance.reward_goal, RewardGoal::Source);
+        assert_eq!(c.guidance.mode.channels(), 3);
+        assert!(c.guidance.mode.uses_expert());
+        let c = c.with_expert(ExpertConfig::Oracle);
+        assert_eq!(c.guidance.mode, GuidanceMode::ExpertAndRaw, "kept");
+        let c = c
+            .with_mode(GuidanceMode::RawData)
+            .with_expert(ExpertConfig::Oracle);
+        assert_eq!(c.guidance.mode, GuidanceMode::Expert);
+        assert_eq!(
+            TaskConfig::default().guidance.reward_goal,
+            RewardGoal::Guidance
+        );
+        assert!(TaskConfig::from_toml_str("[guidance]\nreward_goal = \"nearest\"\n").is_err());
     }
 
     #[test]

@@ -12,16 +12,18 @@
 //! 6. **goal schedule**: if the episode goes on and the robot is within `goal_reached_m` of its
 //!    local goal, or it has spent `max_steps_per_goal` steps on it (the task config, else the
 //!    expert's own hint), the expert proposes a new goal from the new readings. A goal is also
-//!    proposed at every reset. Navigation-only and Raw Data modes use the source as the goal;
+//!    proposed at every reset. Navigation-only and Raw Data modes use the source as the goal,
+//!    and so does the reward with `guidance.reward_goal = "source"`;
 //! 7. the LiDAR scans (16 x 1800 beams by default) and the frame is encoded: channel 0 the
-//!    range image E (from the scan's organised ranges), channel 1 the guidance image K of the new goal (Raw Data mode: the
-//!    raw-concentration image), `[channel][row][column]` f32.
+//!    range image E (from the scan's organised ranges), channel 1 the guidance image K of the
+//!    new goal (Raw Data mode: the raw-concentration image; expert-and-raw mode: K, and the
+//!    raw-concentration image as channel 2), `[channel][row][column]` f32.
 //!
 //! The episode seed is split into independent streams (scene, expert, gas, LiDAR; see
 //! [`crate::seeds`]), so one seed gives a bit-identical episode for the same actions.
 //! Per-step work allocates nothing; per-episode work (scene generation, world, plume) does.
 
-use crate::config::{GuidanceMode, PlumeModelConfig, TaskConfig};
+use crate::config::{GuidanceMode, PlumeModelConfig, RewardGoal, TaskConfig};
 use crate::error::{Result, TaskError};
 use crate::info::{RingReading, StepInfo};
 use crate::metrics::{EpisodeOutcome, EpisodeSummary};
@@ -174,7 +176,7 @@ impl GasSearchEnv {
         let reward = Reward::new(config.reward.clone())?;
         let expert = config.guidance.expert.build(0)?;
         let spec = ObservationSpec {
-            channels: 2,
+            channels: config.guidance.mode.channels(),
             height: config.image.range.rows,
             width: config.image.range.columns,
             history: config.image.history,
@@ -370,7 +372,7 @@ impl GasSearchEnv {
         let source = episode.world.source();
         let goal = match self.config.guidance.mode {
             GuidanceMode::NavigationOnly | GuidanceMode::RawData => source,
-            GuidanceMode::Expert => {
+            GuidanceMode::Expert | GuidanceMode::ExpertAndRaw => {
                 let pose = episode.world.pose();
                 self.expert_ring.clear();
                 self.expert_ring.extend(
@@ -423,10 +425,19 @@ impl GasSearchEnv {
             &mut episode.lidar_rng,
         )?;
         let map_from_robot = episode.world.pose().to_isometry2();
+        let mode = self.config.guidance.mode;
         let n = self.range.image_len();
-        let (e, k) = self.frame.split_at_mut(n);
+        let (e, rest) = self.frame.split_at_mut(n);
         self.range.encode(self.scan.ranges_m(), e)?;
-        if self.config.guidance.mode == GuidanceMode::RawData {
+        let mut rest = rest.chunks_exact_mut(n);
+        if mode.has_guidance_image()
+            && let Some(k) = rest.next()
+        {
+            self.guidance.encode(&map_from_robot, &self.info.goal, k)?;
+        }
+        if mode.has_concentration_image()
+            && let Some(c) = rest.next()
+        {
             self.raw_positions.clear();
             self.raw_values.clear();
             for r in &self.info.ring {
@@ -437,10 +448,8 @@ impl GasSearchEnv {
                 &map_from_robot,
                 &self.raw_positions,
                 &self.raw_values,
-                k,
+                c,
             )?;
-        } else {
-            self.guidance.encode(&map_from_robot, &self.info.goal, k)?;
         }
         Ok(())
     }
@@ -529,7 +538,10 @@ impl GasSearchEnv {
         self.info.goal_changed = false;
         self.update_pose_info();
         self.read_gas()?;
-        let goal = self.info.goal;
+        let goal = match self.config.guidance.reward_goal {
+            RewardGoal::Guidance => self.info.goal,
+            RewardGoal::Source => self.info.source,
+        };
         let terms = self.reward.evaluate(&RewardInput {
             pose_before: pose_before.to_isometry2(),
             pose_after: self.info.pose.to_isometry2(),
@@ -574,7 +586,7 @@ impl GasSearchEnv {
                 .guidance
                 .max_steps_per_goal
                 .or_else(|| self.expert.max_steps_per_goal());
-            let stale = self.config.guidance.mode == GuidanceMode::Expert
+            let stale = self.config.guidance.mode.uses_expert()
                 && limit.is_some_and(|k| steps_on_goal >= k);
             if reached || stale {
                 self.propose_goal()?;

@@ -22,7 +22,7 @@ mod vfh;
 
 pub use config::{
     DEFAULT_GFOA_MIN_STEP_M, EpisodeConfig, GridModelConfig, GuidanceMode, ImageConfig,
-    PlumeModelConfig, SensorNoiseConfig, TaskConfig, TaskGuidanceConfig,
+    PlumeModelConfig, RewardGoal, SensorNoiseConfig, TaskConfig, TaskGuidanceConfig,
 };
 pub use env::{GasSearchEnv, SeedRole};
 pub use episode_csv::{EPISODE_CSV_HEADER, episodes_from_csv, episodes_to_csv, write_episodes_csv};

@@ -209,6 +209,53 @@ fn raw_data_and_navigation_modes_run() {
     }
 }
 
+/// Expert-and-raw frames are the expert frame's E and K followed by the Raw Data frame's
+/// concentration image, step for step; the source as reward goal changes the reward only.
+#[test]
+fn expert_and_raw_frames_stack_k_and_the_concentration_image() {
+    let base = gasnav_task::preset_config("sr-4x4-10").unwrap();
+    let envs = [
+        GuidanceMode::Expert,
+        GuidanceMode::RawData,
+        GuidanceMode::ExpertAndRaw,
+    ]
+    .map(|mode| GasSearchEnv::new(base.clone().with_mode(mode)).unwrap());
+    let [mut expert, mut raw, mut both] = envs;
+    let mut source_paid = GasSearchEnv::new({
+        let mut c = base.with_mode(GuidanceMode::ExpertAndRaw);
+        c.guidance.reward_goal = gasnav_task::RewardGoal::Source;
+        c
+    })
+    .unwrap();
+    assert_eq!(both.spec().channels, 3);
+    assert_eq!(both.frame().len(), 3 * expert.frame().len() / 2);
+    let n = both.spec().height * both.spec().width;
+    let mut rewards_differ = false;
+    for env in [&mut expert, &mut raw, &mut both, &mut source_paid] {
+        env.reset(7).unwrap();
+    }
+    for t in 0..12 {
+        assert_eq!(&both.frame()[..2 * n], expert.frame(), "E and K, step {t}");
+        assert_eq!(
+            &both.frame()[2 * n..],
+            &raw.frame()[n..],
+            "ring image, step {t}"
+        );
+        assert_eq!(source_paid.frame(), both.frame(), "step {t}");
+        assert_eq!(both.info().goal, expert.info().goal, "step {t}");
+        let action = [0, 0, 1, 0, 2, 0][t % 6];
+        let r = both.step(action).unwrap();
+        let r_source = source_paid.step(action).unwrap();
+        expert.step(action).unwrap();
+        raw.step(action).unwrap();
+        rewards_differ |= r.reward != r_source.reward;
+        if r.terminated || r.truncated {
+            break;
+        }
+    }
+    assert!(rewards_differ, "the reward goal made no difference");
+}
+
 #[test]
 fn policy_input_requires_reset() {
     let env = GasSearchEnv::new(empty_room_oracle()).unwrap();
