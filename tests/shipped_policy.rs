@@ -1,8 +1,8 @@
-//! The shipped policies, the integrated one in `policies/default/` and the Raw Data baseline in
-//! `policies/raw/`, load with the public API (gasnav-sac's `load_actor` through gasnav-task's
-//! `SacPolicy`), match their recorded tasks' frame shape, and drive a fixed easy episode (S_r
-//! 4x4/10; GFOA guidance or raw concentrations; the policy's own image settings)
-//! deterministically to the source.
+//! The shipped policies, the integrated one in `policies/default/`, the Raw Data baseline in
+//! `policies/raw/` and the expert-and-raw ablation in `policies/expert-raw/`, load with the
+//! public API (gasnav-sac's `load_actor` through gasnav-task's `SacPolicy`), match their
+//! recorded tasks' frame shape, and drive a fixed easy episode (S_r 4x4/10; GFOA guidance, raw
+//! concentrations or both; the policy's own image settings) deterministically to the source.
 #![allow(clippy::unwrap_used, reason = "test helpers")]
 
 use gasnav::sac::{ActionSelection, Environment, NetworkConfig, load_actor};
@@ -13,9 +13,10 @@ use gasnav::task::{
 use std::path::{Path, PathBuf};
 
 /// The shipped policies: directory under `policies/` and the guidance mode they read.
-const SHIPPED: [(&str, GuidanceMode); 2] = [
+const SHIPPED: [(&str, GuidanceMode); 3] = [
     ("default", GuidanceMode::Expert),
     ("raw", GuidanceMode::RawData),
+    ("expert-raw", GuidanceMode::ExpertAndRaw),
 ];
 
 fn policy_dir(name: &str) -> PathBuf {
@@ -75,10 +76,11 @@ fn check_frame_shape(name: &str, mode: GuidanceMode) {
     assert_eq!(shipped.guidance.mode, mode, "{name}");
     let shipped_spec = GasSearchEnv::new(shipped).unwrap().spec();
     // Every preset's frame shape (the policy's image settings only rescale values).
-    let preset_spec = GasSearchEnv::new(preset_config("sr-4x4-10").unwrap())
+    let preset_spec = GasSearchEnv::new(preset_config("sr-4x4-10").unwrap().with_mode(mode))
         .unwrap()
         .spec();
     assert_eq!(shipped_spec, preset_spec);
+    assert_eq!(shipped_spec.channels, mode.channels());
     let actor = load_actor(
         policy_dir(name).join("actor.safetensors"),
         &network(name),
@@ -94,6 +96,20 @@ fn check_frame_shape(name: &str, mode: GuidanceMode) {
             policy_dir(name).join("actor.safetensors"),
             &wrong,
             shipped_spec,
+            4
+        )
+        .is_err()
+    );
+    // So is a frame with another channel count (a three-channel actor on a two-channel task).
+    let other = gasnav::sac::ObservationSpec {
+        channels: if shipped_spec.channels == 2 { 3 } else { 2 },
+        ..shipped_spec
+    };
+    assert!(
+        load_actor(
+            policy_dir(name).join("actor.safetensors"),
+            &network(name),
+            other,
             4
         )
         .is_err()
