@@ -1,0 +1,260 @@
+//! Paired comparison of two methods on the same evaluation episodes.
+//!
+//! Two methods evaluated on the same presets, seed indices and episodes face the same scenes,
+//! starts and sources (the episode seeds are a function of the seed index and the episode alone,
+//! [`crate::evaluation_seed`]). Their difference per episode removes the scene-to-scene variance
+//! that dominates a row's standard deviation, so a few points of difference can be told from
+//! noise with far fewer episodes than two independent rates need.
+//!
+//! Each side of the comparison is a *group* of one or more evaluations of one method each, e.g.
+//! the actors of two training runs: per episode, a side's outcome indicator is its group's mean.
+//! For every preset, the difference A − B is averaged over the episodes of each seed index, and
+//! the row reports the mean over seed indices with its standard error (sample standard
+//! deviation / sqrt(seeds)). The standard error covers the test episodes only, not the spread
+//! between training runs; a group of several runs shows that spread only through its mean.
+
+use crate::error::{Result, TaskError};
+use crate::metrics::{EpisodeOutcome, EpisodeSummary};
+use std::collections::BTreeMap;
+
+/// A mean over seed indices and its standard error, in rate units (fractions).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairedEstimate {
+    /// Mean over seed indices of the per-seed mean difference.
+    pub mean: f64,
+    /// Sample standard deviation of the per-seed differences over sqrt(seeds); `None` for one
+    /// seed index.
+    pub standard_error: Option<f64>,
+}
+
+/// The paired differences A − B of one preset.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairedRow {
+    /// Preset name, as in the episodes (`sr-4x4-10`).
+    pub preset: String,
+    /// Seed indices both sides have episodes for.
+    pub seeds: usize,
+    /// Episodes paired (present in every evaluation of both sides).
+    pub episodes: usize,
+    /// Difference of the success rates.
+    pub success: PairedEstimate,
+    /// Difference of the collision rates.
+    pub collision: PairedEstimate,
+}
+
+/// (preset, seed index, episode) → (episode seed, outcome) of one evaluation.
+type Outcomes<'a> = BTreeMap<(&'a str, u32, u32), (u64, EpisodeOutcome)>;
+
+fn outcomes(episodes: &[EpisodeSummary]) -> Result<Outcomes<'_>> {
+    let mut map = Outcomes::new();
+    for e in episodes {
+        let key = (e.preset.as_str(), e.seed_index, e.episode);
+        if map.insert(key, (e.episode_seed, e.outcome)).is_some() {
+            return Err(unpaired(format!(
+                "episode {} of seed index {} on {} appears twice in one evaluation (mixed methods?)",
+                e.episode, e.seed_index, e.preset
+            )));
+        }
+    }
+    Ok(map)
+}
+
+fn unpaired(reason: String) -> TaskError {
+    TaskError::InvalidConfig {
+        field: "paired comparison",
+        reason,
+    }
+}
+
+fn estimate(per_seed: &[f64]) -> PairedEstimate {
+    let n = per_seed.len() as f64;
+    let mean = per_seed.iter().sum::<f64>() / n;
+    let standard_error = (per_seed.len() > 1).then(|| {
+        let var = per_seed.iter().map(|d| (d - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        (var / n).sqrt()
+    });
+    PairedEstimate {
+        mean,
+        standard_error,
+    }
+}
+
+/// The paired differences A − B per preset, in the order the presets first appear in `a[0]`.
+///
+/// Each element of `a` and `b` is one evaluation's episodes of one method. Only episodes present
+/// in every evaluation of both sides are paired; presets without any are left out.
+///
+/// # Errors
+/// [`TaskError::InvalidConfig`] when a side is empty, when one evaluation lists an episode twice
+/// (several methods in one slice), or when the same (preset, seed index, episode) has different
+/// episode seeds in two evaluations (they were not run on the same episodes).
+pub fn paired_differences(
+    a: &[&[EpisodeSummary]],
+    b: &[&[EpisodeSummary]],
+) -> Result<Vec<PairedRow>> {
+    if a.is_empty() || b.is_empty() {
+        return Err(unpaired(
+            "each side needs at least one evaluation".to_owned(),
+        ));
+    }
+    let a_maps = a.iter().map(|e| outcomes(e)).collect::<Result<Vec<_>>>()?;
+    let b_maps = b.iter().map(|e| outcomes(e)).collect::<Result<Vec<_>>>()?;
+    let mut presets: Vec<&str> = Vec::new();
+    for e in a[0] {
+        if !presets.contains(&e.preset.as_str()) {
+            presets.push(&e.preset);
+        }
+    }
+    let rate = |maps: &[Outcomes<'_>], key, what| {
+        maps.iter()
+            .filter(|m| m.get(&key).is_some_and(|&(_, o)| o == what))
+            .count() as f64
+            / maps.len() as f64
+    };
+    let mut rows = Vec::new();
+    for preset in presets {
+        // seed index -> per-episode differences (success, collision)
+        let mut per_seed: BTreeMap<u32, Vec<(f64, f64)>> = BTreeMap::new();
+        for (&key, &(seed, _)) in a_maps[0].range((preset, 0, 0)..=(preset, u32::MAX, u32::MAX)) {
+            let mut all_present = true;
+            for m in a_maps.iter().chain(&b_maps) {
+                match m.get(&key) {
+                    Some(&(s, _)) if s != seed => {
+                        return Err(unpaired(format!(
+                            "episode {} of seed index {} on {preset} has episode seed {seed} in one \
+                             evaluation and {s} in another: they were not run on the same episodes",
+                            key.2, key.1
+                        )));
+                    }
+                    Some(_) => {}
+                    None => all_present = false,
+                }
+            }
+            if !all_present {
+                continue;
+            }
+            let d = |what| rate(&a_maps, key, what) - rate(&b_maps, key, what);
+            per_seed
+                .entry(key.1)
+                .or_default()
+                .push((d(EpisodeOutcome::Success), d(EpisodeOutcome::Collision)));
+        }
+        if per_seed.is_empty() {
+            continue;
+        }
+        let mean_of = |v: &[(f64, f64)], f: fn(&(f64, f64)) -> f64| {
+            v.iter().map(f).sum::<f64>() / v.len() as f64
+        };
+        let success: Vec<f64> = per_seed.values().map(|v| mean_of(v, |d| d.0)).collect();
+        let collision: Vec<f64> = per_seed.values().map(|v| mean_of(v, |d| d.1)).collect();
+        rows.push(PairedRow {
+            preset: preset.to_owned(),
+            seeds: per_seed.len(),
+            episodes: per_seed.values().map(Vec::len).sum(),
+            success: estimate(&success),
+            collision: estimate(&collision),
+        });
+    }
+    Ok(rows)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn episode(
+        preset: &str,
+        seed_index: u32,
+        episode: u32,
+        outcome: EpisodeOutcome,
+    ) -> EpisodeSummary {
+        EpisodeSummary {
+            preset: preset.to_owned(),
+            method: "m".to_owned(),
+            seed_index,
+            episode,
+            episode_seed: u64::from(seed_index) * 1000 + u64::from(episode),
+            outcome,
+            steps: 10,
+            episode_return: 0.0,
+            path_length_m: 0.0,
+            initial_distance_m: 1.0,
+            final_distance_m: 0.1,
+            min_clearance_m: 0.2,
+            goals_proposed: 1,
+        }
+    }
+
+    /// Two seed indices x two episodes from a string of outcomes: s(uccess), c(ollision), t(imeout).
+    fn evaluation(preset: &str, outcomes: &str) -> Vec<EpisodeSummary> {
+        outcomes
+            .chars()
+            .enumerate()
+            .map(|(i, c)| {
+                let o = match c {
+                    's' => EpisodeOutcome::Success,
+                    'c' => EpisodeOutcome::Collision,
+                    _ => EpisodeOutcome::Timeout,
+                };
+                episode(preset, i as u32 / 2, i as u32 % 2, o)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn differences_are_paired_per_episode_and_averaged_per_seed() {
+        let a = evaluation("p", "sssc");
+        let b = evaluation("p", "stcc");
+        let rows = paired_differences(&[&a], &[&b]).unwrap();
+        assert_eq!(rows.len(), 1);
+        let r = &rows[0];
+        assert_eq!((r.seeds, r.episodes), (2, 4));
+        // Success differences: seed 0 (0 + 1) / 2 = 0.5, seed 1 (1 + 0) / 2 = 0.5.
+        assert!((r.success.mean - 0.5).abs() < 1e-12);
+        assert!(r.success.standard_error.unwrap().abs() < 1e-12);
+        // Collision differences: seed 0 0, seed 1 (-1 + 0) / 2 = -0.5; SE = 0.25.
+        assert!((r.collision.mean + 0.25).abs() < 1e-12);
+        assert!((r.collision.standard_error.unwrap() - 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_group_counts_the_mean_of_its_evaluations() {
+        let a1 = evaluation("p", "ssss");
+        let a2 = evaluation("p", "tttt");
+        let b = evaluation("p", "tttt");
+        let rows = paired_differences(&[&a1, &a2], &[&b]).unwrap();
+        assert!((rows[0].success.mean - 0.5).abs() < 1e-12);
+        // Swapping the sides negates the difference.
+        let back = paired_differences(&[&b], &[&a1, &a2]).unwrap();
+        assert!((back[0].success.mean + 0.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn only_common_episodes_are_paired_and_presets_keep_their_order() {
+        let mut a = evaluation("q", "ssss");
+        a.extend(evaluation("p", "ssss"));
+        let b = evaluation("p", "sstt")[..3].to_vec();
+        let rows = paired_differences(&[&a], &[&b]).unwrap();
+        assert_eq!(rows.len(), 1, "q has no partner");
+        assert_eq!(rows[0].preset, "p");
+        assert_eq!(rows[0].episodes, 3);
+        assert_eq!(rows[0].seeds, 2);
+        assert!(rows[0].success.standard_error.is_some());
+    }
+
+    #[test]
+    fn mismatched_or_malformed_inputs_are_typed_errors() {
+        let a = evaluation("p", "ssss");
+        let mut other_seeds = evaluation("p", "ssss");
+        other_seeds[1].episode_seed += 1;
+        let err = paired_differences(&[&a], &[&other_seeds]).unwrap_err();
+        assert!(
+            err.to_string().contains("not run on the same episodes"),
+            "{err}"
+        );
+        let mut twice = a.clone();
+        twice.extend(a.clone());
+        assert!(paired_differences(&[&twice], &[&a]).is_err());
+        assert!(paired_differences(&[], &[&a]).is_err());
+    }
+}

@@ -1,0 +1,93 @@
+//! Paired SNR and CR differences of two methods on the same evaluation episodes.
+//!
+//! Reads `episodes.csv` files written by the `evaluate` example and prints, per preset, the mean
+//! difference A − B over seed indices with its standard error (gasnav-task's
+//! `paired_differences`). A side named several times is a group: per episode its outcome is the
+//! group's mean (e.g. the actors of two training runs).
+//!
+//! ```sh
+//! # the shipped Raw Data actor against the shipped integrated policy, both behind the shield:
+//! cargo run --release --example evaluate -- --methods raw+shield,sac+shield --out out/both
+//! cargo run --release --example compare -- \
+//!   --a out/both/episodes.csv:raw+shield --b out/both/episodes.csv:sac+shield
+//! # two runs against two runs:
+//! cargo run --release --example compare -- --a out/r1/episodes.csv:sac --a out/r2/episodes.csv:sac \
+//!   --b out/r3/episodes.csv:raw --b out/r4/episodes.csv:raw
+//! ```
+
+mod common;
+
+use anyhow::{Context, Result, bail};
+use clap::Parser;
+use gasnav::task::{EpisodeSummary, PairedEstimate, Preset, episodes_from_csv, paired_differences};
+use std::path::PathBuf;
+
+#[derive(Parser, Debug)]
+#[command(about = "Paired SNR / CR differences A - B on the same evaluation episodes")]
+struct Args {
+    /// Side A: `PATH:METHOD` (an episodes.csv and a method in it); repeat for a group.
+    #[arg(long = "a", required = true)]
+    a: Vec<String>,
+    /// Side B: `PATH:METHOD`; repeat for a group.
+    #[arg(long = "b", required = true)]
+    b: Vec<String>,
+}
+
+/// One `PATH:METHOD` side member: that method's episodes in that file.
+fn load(spec: &str) -> Result<Vec<EpisodeSummary>> {
+    let Some((path, method)) = spec.rsplit_once(':') else {
+        bail!("`{spec}` is not PATH:METHOD");
+    };
+    let path = PathBuf::from(path);
+    let text =
+        std::fs::read_to_string(&path).with_context(|| format!("reading {}", path.display()))?;
+    let episodes: Vec<EpisodeSummary> = episodes_from_csv(&text)
+        .with_context(|| format!("parsing {}", path.display()))?
+        .into_iter()
+        .filter(|e| e.method == method)
+        .collect();
+    if episodes.is_empty() {
+        bail!("{} has no episodes of method `{method}`", path.display());
+    }
+    Ok(episodes)
+}
+
+/// Percentage points with the standard error.
+fn points(e: &PairedEstimate) -> String {
+    e.standard_error.map_or_else(
+        || format!("{:+.1}", 100.0 * e.mean),
+        |se| format!("{:+.1} ± {:.1}", 100.0 * e.mean, 100.0 * se),
+    )
+}
+
+fn main() -> Result<()> {
+    let args = Args::parse();
+    let a = args.a.iter().map(|s| load(s)).collect::<Result<Vec<_>>>()?;
+    let b = args.b.iter().map(|s| load(s)).collect::<Result<Vec<_>>>()?;
+    let a_refs: Vec<&[EpisodeSummary]> = a.iter().map(Vec::as_slice).collect();
+    let b_refs: Vec<&[EpisodeSummary]> = b.iter().map(Vec::as_slice).collect();
+    let rows = paired_differences(&a_refs, &b_refs)?;
+    if rows.is_empty() {
+        bail!("the two sides share no episode (same presets, seed indices and episodes?)");
+    }
+    common::say!("A = {}\nB = {}\n", args.a.join(" + "), args.b.join(" + "));
+    common::say!("| Environment | Style | episodes | SNR A − B | CR A − B |");
+    common::say!("|---|---|---|---|---|");
+    for r in &rows {
+        let (style, size) = Preset::by_name(&r.preset).map_or_else(
+            |_| (r.preset.clone(), String::new()),
+            |p| {
+                let l = p.label();
+                (l.style, l.size)
+            },
+        );
+        common::say!(
+            "| {style} | {size} | {} | {} | {} |",
+            r.episodes,
+            points(&r.success),
+            points(&r.collision)
+        );
+    }
+    common::say!("\npoints, mean over seed indices ± standard error (test episodes only)");
+    Ok(())
+}
