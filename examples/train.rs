@@ -43,8 +43,8 @@ use gasnav::sac::{
 use gasnav::sim::Action;
 use gasnav::task::{
     EpisodeOutcome, EvaluationConfig, FootprintGuard, GasSearchEnv, GuidanceMode, Policy,
-    PolicyInput, Preset, RewardGoal, SacPolicy, SeedRole, Shielded, TableMode, TaskConfig,
-    TaskError, evaluate, training_seed,
+    PolicyInput, Preset, RewardGoal, SacPolicy, SeedRole, SensorNoiseConfig, Shielded, TableMode,
+    TaskConfig, TaskError, evaluate, training_seed,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
@@ -148,6 +148,9 @@ struct TrainConfig {
     /// `TaskGuidanceConfig::reward_goal`): `None` = the local goal behind K, the paper;
     /// `source` pays for approaching the true source whatever the guidance.
     reward_goal: Option<RewardGoal>,
+    /// Noise on every gas reading in every phase and in the periodic evaluations (gasnav-task's
+    /// `TaskConfig::sensor_noise`; not in the paper). `None` = ideal sensors, the paper.
+    sensor_noise: Option<SensorNoiseConfig>,
     /// Evaluate the greedy actor every this many training episodes (0 = never).
     eval_every_episodes: u64,
     /// Independent held-out seeds per periodic evaluation (count).
@@ -188,6 +191,7 @@ impl Default for TrainConfig {
             shield_penalty: None,
             success_reward: None,
             reward_goal: None,
+            sensor_noise: None,
             eval_every_episodes: 100,
             eval_seeds: 2,
             eval_episodes: 25,
@@ -315,6 +319,10 @@ struct Args {
     /// or `source` (the true source; not in the paper).
     #[arg(long, value_enum)]
     reward_goal: Option<RewardGoalArg>,
+    /// Additive Gaussian noise on every gas reading, in every phase and in the periodic
+    /// evaluations (not in the paper; default 0).
+    #[arg(long)]
+    sensor_noise: Option<f64>,
     /// Evaluate every this many episodes (0 = never).
     #[arg(long)]
     eval_every: Option<u64>,
@@ -405,6 +413,14 @@ impl Args {
         c.shield_penalty = self.shield_penalty.or(c.shield_penalty);
         c.success_reward = self.success_reward.or(c.success_reward);
         c.reward_goal = self.reward_goal.map(RewardGoal::from).or(c.reward_goal);
+        if let Some(std) = self.sensor_noise {
+            c.sensor_noise
+                .get_or_insert_with(SensorNoiseConfig::default)
+                .std = std;
+        }
+        if let Some(n) = &c.sensor_noise {
+            n.validate()?;
+        }
         if self.safe_distance_m.is_some()
             || self.obstacle_gain.is_some()
             || self.guide_gain.is_some()
@@ -462,6 +478,9 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
         }
         if let Some(g) = c.reward_goal {
             t.guidance.reward_goal = g;
+        }
+        if let Some(n) = c.sensor_noise {
+            t.sensor_noise = n;
         }
         t
     };
