@@ -6,7 +6,7 @@
 //! concentrations as the second image channel, no expert) on the same schedule, and
 //! `--method expert-raw` ours with the raw concentrations as a third channel beside K.
 //! `--reward-goal source` pays the reward for approaching the true source instead of the local
-//! goal (not in the paper).
+//! goal, and `--sensor-noise STD` trains with noisy gas readings (neither is in the paper).
 //!
 //! ```sh
 //! # the default run (1500 + 500 episodes, default network) into out/train:
