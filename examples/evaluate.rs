@@ -14,8 +14,8 @@ use anyhow::{Context, Result};
 use clap::Parser;
 use gasnav::expert::ExpertConfig;
 use gasnav::task::{
-    Evaluation, EvaluationConfig, GuidanceMode, Metrics, PRESETS, PlumeModelConfig, Preset,
-    TableMode, evaluate, table_ii, table_iii, write_episodes_csv,
+    Evaluation, EvaluationConfig, Metrics, PRESETS, PlumeModelConfig, Preset, TableMode, evaluate,
+    table_ii, table_iii, write_episodes_csv,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -169,20 +169,12 @@ fn main() -> Result<()> {
         let mut row = Vec::new();
         for method in &methods {
             bar.set_message(format!("{} {method}", preset.name));
-            // The Raw Data policy reads raw concentrations instead of the guidance image K.
-            let base = common::base_method(method);
-            let (cell_config, cell_checkpoint) = match base {
-                "raw" => (
-                    config.clone().with_mode(GuidanceMode::RawData),
-                    raw_checkpoint.as_deref(),
-                ),
-                _ => (config.clone(), checkpoint.as_deref()),
-            };
-            let cell_config = if matches!(base, "sac" | "raw") {
-                common::with_policy_inputs(cell_config, cell_checkpoint)?
+            let cell_checkpoint = if common::base_method(method) == "raw" {
+                raw_checkpoint.as_deref()
             } else {
-                cell_config
+                checkpoint.as_deref()
             };
+            let cell_config = common::method_config(method, config.clone(), cell_checkpoint)?;
             let result = evaluate(
                 &cell_config,
                 || {

@@ -14,9 +14,7 @@ use anyhow::{Context, Result};
 use clap::Parser;
 use gasnav::expert::{ExpertConfig, GfoaConfig};
 use gasnav::record::{Episode, RecordConfig, RecordWriter, TrajectoryPlotStyle, plot_trajectory};
-use gasnav::task::{
-    GasSearchEnv, GuidanceMode, TaskConfig, evaluation_seed, preset_config, run_episode,
-};
+use gasnav::task::{GasSearchEnv, TaskConfig, evaluation_seed, preset_config, run_episode};
 use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
@@ -30,8 +28,8 @@ struct Args {
     config: Option<PathBuf>,
     /// Method: auto (the shipped policy behind the safety shield if a policy is shipped, else
     /// tradition), tradition, greedy, random, sac (the policy alone, as in the paper), raw (the
-    /// shipped Raw Data baseline, reading raw ring concentrations); a `+shield` suffix (e.g. `sac+shield`, `greedy+shield`) adds the swept-footprint safety
-    /// shield (not in the paper).
+    /// shipped Raw Data baseline, reading raw ring concentrations); a `+shield` suffix (e.g.
+    /// `sac+shield`, `greedy+shield`) adds the swept-footprint safety shield (not in the paper).
     #[arg(long, default_value = "auto")]
     method: String,
     /// Policy checkpoint directory for `sac` or `raw` (actor.safetensors + network.json;
@@ -109,12 +107,9 @@ fn main() -> Result<()> {
         ),
         _ => (args.method.clone(), args.checkpoint.clone()),
     };
-    // The Raw Data policy reads raw concentrations instead of the guidance image K.
-    if common::base_method(&method) == "raw" {
-        config = config.with_mode(GuidanceMode::RawData);
-    }
-    if matches!(common::base_method(&method), "sac" | "raw") && args.config.is_none() {
-        config = common::with_policy_inputs(config, checkpoint.as_deref())?;
+    // A task file given with --config is taken as it is.
+    if args.config.is_none() {
+        config = common::method_config(&method, config, checkpoint.as_deref())?;
     }
     let mut policy = common::make_policy(
         &method,

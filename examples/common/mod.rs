@@ -7,8 +7,8 @@ use gasnav::record::{self, ConcentrationGrid, Event, EventKind, GasReadings, Ste
 use gasnav::sac::{ActionSelection, Environment, NetworkConfig};
 use gasnav::sim::{ObstacleShape, World};
 use gasnav::task::{
-    EpisodeOutcome, FootprintGuard, GasSearchEnv, GreedyPolicy, Policy, RandomPolicy, SacPolicy,
-    Shielded, TaskConfig, TraditionPolicy,
+    EpisodeOutcome, FootprintGuard, GasSearchEnv, GreedyPolicy, GuidanceMode, Policy, RandomPolicy,
+    SacPolicy, Shielded, TaskConfig, TraditionPolicy,
 };
 use nalgebra::{Point2, Point3, Vector3};
 use std::path::{Path, PathBuf};
@@ -42,18 +42,38 @@ pub(crate) fn shipped_policy_dir() -> PathBuf {
         .join("default")
 }
 
+/// `dir` if it holds a loadable policy (`actor.safetensors` and `network.json`).
+fn policy_if_present(dir: PathBuf) -> Option<PathBuf> {
+    (dir.join("actor.safetensors").is_file() && dir.join("network.json").is_file()).then_some(dir)
+}
+
 /// Where the shipped Raw Data policy lives (`policies/raw/`; evaluated with raw concentrations).
 pub(crate) fn shipped_raw_policy() -> Option<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("policies")
-        .join("raw");
-    (dir.join("actor.safetensors").is_file() && dir.join("network.json").is_file()).then_some(dir)
+    policy_if_present(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("policies")
+            .join("raw"),
+    )
 }
 
 /// A shipped policy, if one exists.
 pub(crate) fn shipped_policy() -> Option<PathBuf> {
-    let dir = shipped_policy_dir();
-    (dir.join("actor.safetensors").is_file() && dir.join("network.json").is_file()).then_some(dir)
+    policy_if_present(shipped_policy_dir())
+}
+
+/// The task a `method` runs in, from the preset's `config`: the Raw Data policy (`raw`) reads
+/// raw concentrations instead of the guidance image K, and a learned policy (`sac`, `raw`, with
+/// or without the shield) sees the inputs it was trained on ([`with_policy_inputs`]).
+pub(crate) fn method_config(
+    method: &str,
+    config: TaskConfig,
+    checkpoint_dir: Option<&Path>,
+) -> Result<TaskConfig> {
+    match base_method(method) {
+        "raw" => with_policy_inputs(config.with_mode(GuidanceMode::RawData), checkpoint_dir),
+        "sac" => with_policy_inputs(config, checkpoint_dir),
+        _ => Ok(config),
+    }
 }
 
 /// `config` with the inputs of the policy in `dir`, when `dir` has a `task.toml`: its

@@ -62,10 +62,7 @@ impl GuidanceMode {
     /// Image channels of a frame: E, then K and/or the raw-concentration image.
     #[must_use]
     pub const fn channels(self) -> usize {
-        match self {
-            Self::Expert | Self::NavigationOnly | Self::RawData => 2,
-            Self::ExpertAndRaw => 3,
-        }
+        1 + self.has_guidance_image() as usize + self.has_concentration_image() as usize
     }
 
     /// Whether a frame holds the guidance image K.
