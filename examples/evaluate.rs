@@ -161,11 +161,6 @@ fn main() -> Result<()> {
             config.sensor_noise.relative_std = r;
         }
         args.shield.apply(&mut config);
-        if let (Some(m), ExpertConfig::Gfoa(g)) =
-            (args.gfoa_min_step_m, &mut config.guidance.expert)
-        {
-            g.min_step_m = m;
-        }
         let mut row = Vec::new();
         for method in &methods {
             bar.set_message(format!("{} {method}", preset.name));
@@ -174,7 +169,12 @@ fn main() -> Result<()> {
             } else {
                 checkpoint.as_deref()
             };
-            let cell_config = common::method_config(method, config.clone(), cell_checkpoint)?;
+            let mut cell_config = common::method_config(method, config.clone(), cell_checkpoint)?;
+            if let (Some(m), ExpertConfig::Gfoa(g)) =
+                (args.gfoa_min_step_m, &mut cell_config.guidance.expert)
+            {
+                g.min_step_m = m;
+            }
             let result = evaluate(
                 &cell_config,
                 || {

@@ -75,14 +75,6 @@ fn main() -> Result<()> {
         Some(path) => TaskConfig::from_toml_file(path)?,
         None => preset_config(&args.preset)?,
     };
-    if let Some(expert) = &args.expert {
-        config = config.with_expert(match expert.as_str() {
-            "gfoa" => ExpertConfig::Gfoa(GfoaConfig::default()),
-            "gfoa-plain" => ExpertConfig::Gfoa(GfoaConfig::plain()),
-            "oracle" => ExpertConfig::Oracle,
-            other => anyhow::bail!("unknown expert `{other}` (gfoa, gfoa-plain, oracle)"),
-        });
-    }
     if let Some(n) = args.max_steps {
         config.episode.max_steps = n;
     }
@@ -111,6 +103,18 @@ fn main() -> Result<()> {
     if args.config.is_none() {
         config = common::method_config(&method, config, checkpoint.as_deref())?;
     }
+    // After the policy's inputs: an expert named here replaces the one it was trained with
+    // (the Raw Data policy reads no expert).
+    if let Some(expert) = &args.expert
+        && common::base_method(&method) != "raw"
+    {
+        config = config.with_expert(match expert.as_str() {
+            "gfoa" => ExpertConfig::Gfoa(GfoaConfig::default()),
+            "gfoa-plain" => ExpertConfig::Gfoa(GfoaConfig::plain()),
+            "oracle" => ExpertConfig::Oracle,
+            other => anyhow::bail!("unknown expert `{other}` (gfoa, gfoa-plain, oracle)"),
+        });
+    }
     let mut policy = common::make_policy(
         &method,
         &config,
@@ -118,7 +122,7 @@ fn main() -> Result<()> {
         common::selection(args.sample_actions),
     )?;
     common::say!(
-        "method: {method}{}; preset: {}; guidance: {:?}",
+        "method: {method}{}; preset: {}; guidance: {:?}{}",
         if common::base_method(&args.method) == "auto" {
             if checkpoint.is_some() {
                 " (shipped trained policy behind the safety shield; `--method sac` for the policy alone)"
@@ -130,6 +134,11 @@ fn main() -> Result<()> {
         },
         config.name,
         config.guidance.mode,
+        if config.guidance.mode.uses_expert() {
+            format!("; expert: {}", config.guidance.expert.build(0)?.name())
+        } else {
+            String::new()
+        },
     );
 
     let mut env = GasSearchEnv::new(config.clone())?;

@@ -6,7 +6,9 @@
 //! concentrations as the second image channel, no expert) on the same schedule, and
 //! `--method expert-raw` ours with the raw concentrations as a third channel beside K.
 //! `--reward-goal source` pays the reward for approaching the true source instead of the local
-//! goal, and `--sensor-noise STD` trains with noisy gas readings (neither is in the paper).
+//! goal, and `--sensor-noise STD` trains with noisy gas readings (neither is in the paper). An
+//! `[expert]` table in the TOML replaces GFOA behind K after phase 1, e.g. the pooled-gradient
+//! expert of `configs/train-pooled-expert-raw.toml` (not in the paper).
 //!
 //! ```sh
 //! # the default run (1500 + 500 episodes, default network) into out/train:
@@ -151,6 +153,9 @@ struct TrainConfig {
     /// Noise on every gas reading in every phase and in the periodic evaluations (gasnav-task's
     /// `TaskConfig::sensor_noise`; not in the paper). `None` = ideal sensors, the paper.
     sensor_noise: Option<SensorNoiseConfig>,
+    /// The expert behind K after phase 1 (phase 2, the dynamic and the final phase; gasnav-expert's
+    /// `ExpertConfig`, TOML `[expert]` with its `kind`). `None` = the task's GFOA, the paper.
+    expert: Option<ExpertConfig>,
     /// Evaluate the greedy actor every this many training episodes (0 = never).
     eval_every_episodes: u64,
     /// Independent held-out seeds per periodic evaluation (count).
@@ -192,6 +197,7 @@ impl Default for TrainConfig {
             success_reward: None,
             reward_goal: None,
             sensor_noise: None,
+            expert: None,
             eval_every_episodes: 100,
             eval_seeds: 2,
             eval_episodes: 25,
@@ -421,6 +427,12 @@ impl Args {
         if let Some(n) = &c.sensor_noise {
             n.validate()?;
         }
+        if let Some(e) = &c.expert {
+            if c.method == Method::Raw {
+                bail!("`expert` is for the methods that read K (ours, expert-raw), not raw");
+            }
+            e.validate()?;
+        }
         if self.safe_distance_m.is_some()
             || self.obstacle_gain.is_some()
             || self.guide_gain.is_some()
@@ -507,15 +519,23 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
             } else {
                 GuidanceMode::Expert
             };
-            let train = train.with_mode(mode);
+            let (mut train, mut dynamic) = (train.with_mode(mode), dynamic.with_mode(mode));
+            if let Some(expert) = c.expert {
+                train = train.with_expert(expert);
+                dynamic = dynamic.with_expert(expert);
+            }
             vec![
                 (
                     "oracle",
                     train.clone().with_expert(ExpertConfig::Oracle),
                     c.phase1_episodes,
                 ),
-                ("gfoa", train.clone(), c.phase2_episodes),
-                ("dynamic", dynamic.with_mode(mode), c.dynamic_episodes),
+                (
+                    if c.expert.is_some() { "expert" } else { "gfoa" },
+                    train.clone(),
+                    c.phase2_episodes,
+                ),
+                ("dynamic", dynamic, c.dynamic_episodes),
                 ("gfoa-final", train, c.final_episodes),
             ]
         }

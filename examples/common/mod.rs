@@ -79,8 +79,9 @@ pub(crate) fn method_config(
 /// `config` with the inputs of the policy in `dir`, when `dir` has a `task.toml`: its
 /// observation images (`[image]`: shape and normalisation) and, when both the policy's task and
 /// `config` take their goals from the expert, its frame layout (`guidance.mode`: K alone, or K
-/// and the raw-concentration image). A policy must see the images it was trained to read,
-/// whatever the scene and the expert.
+/// and the raw-concentration image) and the expert behind K (`guidance.expert` and its
+/// schedule). A policy must see the images it was trained to read, whatever the scene; callers
+/// that override the expert do so afterwards.
 pub(crate) fn with_policy_inputs(mut config: TaskConfig, dir: Option<&Path>) -> Result<TaskConfig> {
     if let Some(dir) = dir
         && dir.join("task.toml").is_file()
@@ -89,6 +90,8 @@ pub(crate) fn with_policy_inputs(mut config: TaskConfig, dir: Option<&Path>) -> 
         config.image = trained.image;
         if trained.guidance.mode.uses_expert() && config.guidance.mode.uses_expert() {
             config.guidance.mode = trained.guidance.mode;
+            config.guidance.expert = trained.guidance.expert;
+            config.guidance.max_steps_per_goal = trained.guidance.max_steps_per_goal;
         }
     }
     Ok(config)

@@ -35,6 +35,17 @@ fn bench(c: &mut Criterion) {
         Box::new(Braitenberg::new(BraitenbergConfig::default()).unwrap()),
         Box::new(SurgeCast::new(SurgeCastConfig::default(), 1).unwrap()),
         Box::new(GradientAscent::new(GradientConfig::default(), 1).unwrap()),
+        // Pooled over 8 proposals (72 readings): the session-8 expert's setting.
+        Box::new(
+            GradientAscent::new(
+                GradientConfig {
+                    window_proposals: 8,
+                    ..GradientConfig::default()
+                },
+                1,
+            )
+            .unwrap(),
+        ),
     ];
     let mut group = c.benchmark_group("propose_ring8");
     for e in &mut experts {

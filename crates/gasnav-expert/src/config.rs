@@ -112,4 +112,21 @@ mod tests {
         });
         assert!(bad.build(0).is_err());
     }
+
+    #[test]
+    fn a_pooled_gradient_reads_from_toml_and_an_unknown_field_is_an_error() {
+        let cfg: ExpertConfig =
+            toml::from_str("kind = \"gradient\"\nwindow_proposals = 8\nmax_steps_per_goal = 1\n")
+                .unwrap();
+        assert_eq!(
+            cfg,
+            ExpertConfig::Gradient(GradientConfig {
+                window_proposals: 8,
+                max_steps_per_goal: 1,
+                ..GradientConfig::default()
+            })
+        );
+        assert_eq!(cfg.build(0).unwrap().name(), "gradient-pooled");
+        assert!(toml::from_str::<ExpertConfig>("kind = \"gradient\"\nwindow = 8\n").is_err());
+    }
 }

@@ -7,7 +7,8 @@
 //!   (the design is in the [`Gfoa`] docs).
 //! - [`Oracle`]: the true source.
 //! - Baselines: [`RunAndTumble`] (E. coli), [`Braitenberg`] (vehicle 2b), [`SurgeCast`] (moth,
-//!   needs wind), [`GradientAscent`] (least-squares ring gradient, [`ring_gradient`]).
+//!   needs wind), [`GradientAscent`] (least-squares ring gradient, [`ring_gradient`], or pooled over
+//!   its last proposals, [`pooled_gradient`]).
 //! - [`ExpertConfig`]: any of them from TOML, built as `Box<dyn Expert + Send>`.
 //! - [`ExpertError`] / [`Result`].
 //!
@@ -34,7 +35,7 @@ pub use error::{ExpertError, Result};
 pub use expert::Expert;
 pub use gfoa::{Gfoa, GfoaMove};
 pub use gfoa_config::{CauchyStep, GfoaConfig};
-pub use gradient::{GradientAscent, GradientConfig, ring_gradient};
+pub use gradient::{GradientAscent, GradientConfig, pooled_gradient, ring_gradient};
 pub use observation::{GasObservation, RingSample, SearchArea};
 pub use oracle::Oracle;
 pub use run_and_tumble::{RunAndTumble, RunAndTumbleConfig};
