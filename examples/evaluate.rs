@@ -57,6 +57,12 @@ struct Args {
     /// preset instead of the paper's Gaussian (Table III only; not in the paper).
     #[arg(long)]
     plume: Option<PathBuf>,
+    /// A TOML file holding one expert (`gasnav_expert::ExpertConfig`, the `[guidance.expert]`
+    /// table of a task.toml, e.g. `kind = "gradient"` with `window_proposals = 8`) used instead of
+    /// the preset's GFOA and of a policy's own expert, by every method that reads an expert
+    /// (Table III only).
+    #[arg(long)]
+    expert: Option<PathBuf>,
     /// Additive Gaussian noise on every gas reading, in the field's concentration units (the
     /// Gaussian's peak is 1; default 0: the paper's ideal sensors; not in the paper).
     #[arg(long)]
@@ -115,6 +121,23 @@ fn main() -> Result<()> {
         }
         None => None,
     };
+    let expert: Option<ExpertConfig> = match &args.expert {
+        Some(path) => {
+            anyhow::ensure!(
+                mode == TableMode::GasSearch,
+                "--expert needs --table iii (Table II has no expert)"
+            );
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading {}", path.display()))?;
+            let expert: ExpertConfig = toml::from_str(&text)
+                .with_context(|| format!("{} is not an expert table", path.display()))?;
+            expert
+                .validate()
+                .with_context(|| format!("the expert in {}", path.display()))?;
+            Some(expert)
+        }
+        None => None,
+    };
     let methods: Vec<String> = args
         .methods
         .split(',')
@@ -170,6 +193,12 @@ fn main() -> Result<()> {
                 checkpoint.as_deref()
             };
             let mut cell_config = common::method_config(method, config.clone(), cell_checkpoint)?;
+            if let Some(e) = expert
+                && cell_config.guidance.mode.uses_expert()
+            {
+                cell_config.guidance.expert = e;
+                cell_config.guidance.max_steps_per_goal = None;
+            }
             if let (Some(m), ExpertConfig::Gfoa(g)) =
                 (args.gfoa_min_step_m, &mut cell_config.guidance.expert)
             {
