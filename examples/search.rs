@@ -2,7 +2,7 @@
 //! outcome, writes an MCAP recording (Foxglove) and a PNG of the run.
 //!
 //! ```sh
-//! cargo run --release --example search                       # shipped policy + shield, else Tradition
+//! cargo run --release --example search                       # best shipped policy + shield
 //! cargo run --release --example search -- --method greedy --preset sr-8x8-80 --episodes 3
 //! cargo run --release --example search -- --expert oracle --out out/oracle
 //! cargo run --release --example search -- --method sac        # the shipped policy alone (paper)
@@ -12,7 +12,7 @@ mod common;
 
 use anyhow::{Context, Result};
 use clap::Parser;
-use gasnav::expert::{ExpertConfig, GfoaConfig};
+use gasnav::expert::{ExpertConfig, GfoaConfig, GradientConfig};
 use gasnav::record::{Episode, RecordConfig, RecordWriter, TrajectoryPlotStyle, plot_trajectory};
 use gasnav::task::{GasSearchEnv, TaskConfig, evaluation_seed, preset_config, run_episode};
 use std::path::PathBuf;
@@ -26,8 +26,8 @@ struct Args {
     /// TOML task config (overrides --preset).
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Method: auto (the shipped policy behind the safety shield if a policy is shipped, else
-    /// tradition), tradition, greedy, random, sac (the policy alone, as in the paper), raw (the
+    /// Method: auto (the best shipped policy behind the safety shield: `policies/pooled/`, else
+    /// `policies/default/`; Tradition if none is shipped), tradition, greedy, random, sac (the policy alone, as in the paper), raw (the
     /// shipped Raw Data baseline, reading raw ring concentrations); a `+shield` suffix (e.g.
     /// `sac+shield`, `greedy+shield`) adds the swept-footprint safety shield (not in the paper).
     #[arg(long, default_value = "auto")]
@@ -36,7 +36,8 @@ struct Args {
     /// default: `policies/default/` or `policies/raw/`).
     #[arg(long)]
     checkpoint: Option<PathBuf>,
-    /// Expert overriding the preset's: gfoa, gfoa-plain, oracle.
+    /// Expert overriding the preset's and the policy's: gfoa, gfoa-plain, oracle, gradient,
+    /// gradient-pooled (the pooled setting of `configs/expert-pooled-gradient.toml`).
     #[arg(long)]
     expert: Option<String>,
     /// Number of episodes.
@@ -85,7 +86,7 @@ fn main() -> Result<()> {
     let (method, checkpoint) = match common::base_method(&args.method) {
         // The shipped policy behind the safety shield: the shield ends the policy's collisions
         // and raises its success rate in every Table III row (docs/results.md).
-        "auto" => match common::shipped_policy() {
+        "auto" => match common::best_shipped_policy() {
             Some(dir) => (format!("sac{}", common::SHIELD_SUFFIX), Some(dir)),
             None => ("tradition".to_owned(), None),
         },
@@ -112,7 +113,11 @@ fn main() -> Result<()> {
             "gfoa" => ExpertConfig::Gfoa(GfoaConfig::default()),
             "gfoa-plain" => ExpertConfig::Gfoa(GfoaConfig::plain()),
             "oracle" => ExpertConfig::Oracle,
-            other => anyhow::bail!("unknown expert `{other}` (gfoa, gfoa-plain, oracle)"),
+            "gradient" => ExpertConfig::Gradient(GradientConfig::default()),
+            "gradient-pooled" => ExpertConfig::Gradient(GradientConfig::pooled()),
+            other => anyhow::bail!(
+                "unknown expert `{other}` (gfoa, gfoa-plain, oracle, gradient, gradient-pooled)"
+            ),
         });
     }
     let mut policy = common::make_policy(
@@ -123,14 +128,16 @@ fn main() -> Result<()> {
     )?;
     common::say!(
         "method: {method}{}; preset: {}; guidance: {:?}{}",
-        if common::base_method(&args.method) == "auto" {
-            if checkpoint.is_some() {
-                " (shipped trained policy behind the safety shield; `--method sac` for the policy alone)"
-            } else {
-                " (no trained policy shipped yet: Tradition = GFOA waypoints + VFH+)"
+        match (common::base_method(&args.method), &checkpoint) {
+            ("auto", Some(dir)) => format!(
+                " (shipped trained policy {} behind the safety shield; `--method sac --checkpoint \
+                 {0}` for the policy alone)",
+                common::display_relative(dir)
+            ),
+            ("auto", None) => {
+                " (no trained policy shipped yet: Tradition = GFOA waypoints + VFH+)".to_owned()
             }
-        } else {
-            ""
+            _ => String::new(),
         },
         config.name,
         config.guidance.mode,

@@ -1,10 +1,12 @@
-//! The shipped policies, the integrated one in `policies/default/`, the Raw Data baseline in
-//! `policies/raw/` and the expert-and-raw ablation in `policies/expert-raw/`, load with the
-//! public API (gasnav-sac's `load_actor` through gasnav-task's `SacPolicy`), match their
-//! recorded tasks' frame shape, and drive a fixed easy episode (S_r 4x4/10; GFOA guidance, raw
-//! concentrations or both; the policy's own image settings) deterministically to the source.
+//! The shipped policies, the integrated one in `policies/default/`, the same method with the
+//! pooled-gradient expert in `policies/pooled/`, the Raw Data baseline in `policies/raw/` and the
+//! expert-and-raw ablation in `policies/expert-raw/`, load with the public API (gasnav-sac's
+//! `load_actor` through gasnav-task's `SacPolicy`), match their recorded tasks' frame shape, and
+//! drive a fixed easy episode (S_r 4x4/10; the policy's own expert, raw concentrations or both;
+//! the policy's own image settings) deterministically to the source.
 #![allow(clippy::unwrap_used, reason = "test helpers")]
 
+use gasnav::expert::{ExpertConfig, GradientConfig};
 use gasnav::sac::{ActionSelection, Environment, NetworkConfig, load_actor};
 use gasnav::task::{
     EpisodeOutcome, EpisodeSummary, GasSearchEnv, GuidanceMode, SacPolicy, TaskConfig,
@@ -13,8 +15,9 @@ use gasnav::task::{
 use std::path::{Path, PathBuf};
 
 /// The shipped policies: directory under `policies/` and the guidance mode they read.
-const SHIPPED: [(&str, GuidanceMode); 3] = [
+const SHIPPED: [(&str, GuidanceMode); 4] = [
     ("default", GuidanceMode::Expert),
+    ("pooled", GuidanceMode::Expert),
     ("raw", GuidanceMode::RawData),
     ("expert-raw", GuidanceMode::ExpertAndRaw),
 ];
@@ -34,13 +37,27 @@ fn network(name: &str) -> NetworkConfig {
 const SEED_INDEX: u32 = 0;
 const EPISODE: u32 = 0;
 
-/// The sr-4x4-10 preset seen through a shipped policy's images (its `task.toml` `[image]`).
+/// The sr-4x4-10 preset seen through a shipped policy's images (its `task.toml` `[image]`) and,
+/// in a mode with an expert, with the policy's expert (as `evaluate` and `search` run it).
 fn easy_config(name: &str, mode: GuidanceMode) -> TaskConfig {
     let mut config = preset_config("sr-4x4-10").unwrap().with_mode(mode);
-    config.image = TaskConfig::from_toml_file(&policy_dir(name).join("task.toml"))
-        .unwrap()
-        .image;
+    let shipped = TaskConfig::from_toml_file(&policy_dir(name).join("task.toml")).unwrap();
+    config.image = shipped.image;
+    if mode.uses_expert() {
+        config.guidance.expert = shipped.guidance.expert;
+        config.guidance.max_steps_per_goal = shipped.guidance.max_steps_per_goal;
+    }
     config
+}
+
+#[test]
+fn the_pooled_policy_runs_the_pooled_expert_of_configs() {
+    let shipped = TaskConfig::from_toml_file(&policy_dir("pooled").join("task.toml")).unwrap();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/expert-pooled-gradient.toml");
+    let file: ExpertConfig = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let pooled = ExpertConfig::Gradient(GradientConfig::pooled());
+    assert_eq!(shipped.guidance.expert, pooled);
+    assert_eq!(file, pooled);
 }
 
 fn run_once(name: &str, mode: GuidanceMode) -> EpisodeSummary {

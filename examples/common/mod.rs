@@ -61,6 +61,25 @@ pub(crate) fn shipped_policy() -> Option<PathBuf> {
     policy_if_present(shipped_policy_dir())
 }
 
+/// `path` relative to the workspace root when it lies inside it (for messages).
+pub(crate) fn display_relative(path: &Path) -> String {
+    path.strip_prefix(env!("CARGO_MANIFEST_DIR"))
+        .unwrap_or(path)
+        .display()
+        .to_string()
+}
+
+/// The best shipped policy for `search`: `policies/pooled/` (the shipped actor with the
+/// pooled-gradient expert behind K, docs/results.md), else [`shipped_policy`].
+pub(crate) fn best_shipped_policy() -> Option<PathBuf> {
+    policy_if_present(
+        Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("policies")
+            .join("pooled"),
+    )
+    .or_else(shipped_policy)
+}
+
 /// The task a `method` runs in, from the preset's `config`: the Raw Data policy (`raw`) reads
 /// raw concentrations instead of the guidance image K, and a learned policy (`sac`, `raw`, with
 /// or without the shield) sees the inputs it was trained on ([`with_policy_inputs`]).

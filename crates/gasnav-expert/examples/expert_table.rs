@@ -71,11 +71,7 @@ fn experts() -> Vec<(&'static str, ExpertConfig)> {
         ),
         (
             "gradient ascent pooled over 8 proposals (1 per step, goal 1 m ahead)",
-            ExpertConfig::Gradient(GradientConfig {
-                step_m: 1.0,
-                max_steps_per_goal: 1,
-                window_proposals: 8,
-            }),
+            ExpertConfig::Gradient(GradientConfig::pooled()),
         ),
     ]
 }

@@ -126,6 +126,11 @@ mod tests {
                 ..GradientConfig::default()
             })
         );
+        assert!(
+            ExpertConfig::Gradient(GradientConfig::pooled())
+                .validate()
+                .is_ok()
+        );
         assert_eq!(cfg.build(0).unwrap().name(), "gradient-pooled");
         assert!(toml::from_str::<ExpertConfig>("kind = \"gradient\"\nwindow = 8\n").is_err());
     }

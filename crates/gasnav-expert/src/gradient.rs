@@ -37,6 +37,17 @@ impl Default for GradientConfig {
 }
 
 impl GradientConfig {
+    /// The pooled setting of the session-8 experiments (docs/decisions.md): one proposal per
+    /// control step, the goal 1 m ahead, the fit through the readings of the last 8 proposals.
+    #[must_use]
+    pub const fn pooled() -> Self {
+        Self {
+            step_m: 1.0,
+            max_steps_per_goal: 1,
+            window_proposals: 8,
+        }
+    }
+
     /// Checks every field against its documented range.
     ///
     /// # Errors
