@@ -536,7 +536,15 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
                     c.phase2_episodes,
                 ),
                 ("dynamic", dynamic, c.dynamic_episodes),
-                ("gfoa-final", train, c.final_episodes),
+                (
+                    if c.expert.is_some() {
+                        "expert-final"
+                    } else {
+                        "gfoa-final"
+                    },
+                    train,
+                    c.final_episodes,
+                ),
             ]
         }
         Method::Raw => {

@@ -37,9 +37,14 @@ pub(crate) fn say_line(line: std::fmt::Arguments<'_>) {
 /// checkpoint), `network.json` (its `NetworkConfig`) and optionally `task.toml` (the task it was
 /// trained on, for the image shape).
 pub(crate) fn shipped_policy_dir() -> PathBuf {
+    policies_dir("default")
+}
+
+/// `policies/<name>/` of the workspace.
+fn policies_dir(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("policies")
-        .join("default")
+        .join(name)
 }
 
 /// `dir` if it holds a loadable policy (`actor.safetensors` and `network.json`).
@@ -49,11 +54,7 @@ fn policy_if_present(dir: PathBuf) -> Option<PathBuf> {
 
 /// Where the shipped Raw Data policy lives (`policies/raw/`; evaluated with raw concentrations).
 pub(crate) fn shipped_raw_policy() -> Option<PathBuf> {
-    policy_if_present(
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("policies")
-            .join("raw"),
-    )
+    policy_if_present(policies_dir("raw"))
 }
 
 /// A shipped policy, if one exists.
@@ -72,12 +73,7 @@ pub(crate) fn display_relative(path: &Path) -> String {
 /// The best shipped policy for `search`: `policies/pooled/` (the shipped actor with the
 /// pooled-gradient expert behind K, docs/results.md), else [`shipped_policy`].
 pub(crate) fn best_shipped_policy() -> Option<PathBuf> {
-    policy_if_present(
-        Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("policies")
-            .join("pooled"),
-    )
-    .or_else(shipped_policy)
+    policy_if_present(policies_dir("pooled")).or_else(shipped_policy)
 }
 
 /// The task a `method` runs in, from the preset's `config`: the Raw Data policy (`raw`) reads
