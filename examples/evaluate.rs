@@ -92,6 +92,28 @@ struct Args {
     out: PathBuf,
 }
 
+/// The TOML table in `path` (the file of the Table III option `flag`, which holds `what`), if
+/// given.
+fn gas_search_table<T: serde::de::DeserializeOwned>(
+    path: Option<&std::path::Path>,
+    mode: TableMode,
+    flag: &str,
+    what: &str,
+) -> Result<Option<T>> {
+    let Some(path) = path else {
+        return Ok(None);
+    };
+    anyhow::ensure!(
+        mode == TableMode::GasSearch,
+        "{flag} needs --table iii (Table II has no gas field and no expert)"
+    );
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let table =
+        toml::from_str(&text).with_context(|| format!("{} is not {what}", path.display()))?;
+    Ok(Some(table))
+}
+
 fn main() -> Result<()> {
     let args = Args::parse();
     let mode = match args.table.as_str() {
@@ -107,37 +129,14 @@ fn main() -> Result<()> {
             .map(|n| Preset::by_name(n.trim()))
             .collect::<Result<_, _>>()?
     };
-    let plume: Option<PlumeModelConfig> = match &args.plume {
-        Some(path) => {
-            anyhow::ensure!(
-                mode == TableMode::GasSearch,
-                "--plume needs --table iii (Table II has no gas field)"
-            );
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("reading {}", path.display()))?;
-            let plume = toml::from_str(&text)
-                .with_context(|| format!("{} is not a gas-field table", path.display()))?;
-            Some(plume)
-        }
-        None => None,
-    };
-    let expert: Option<ExpertConfig> = match &args.expert {
-        Some(path) => {
-            anyhow::ensure!(
-                mode == TableMode::GasSearch,
-                "--expert needs --table iii (Table II has no expert)"
-            );
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("reading {}", path.display()))?;
-            let expert: ExpertConfig = toml::from_str(&text)
-                .with_context(|| format!("{} is not an expert table", path.display()))?;
-            expert
-                .validate()
-                .with_context(|| format!("the expert in {}", path.display()))?;
-            Some(expert)
-        }
-        None => None,
-    };
+    let plume: Option<PlumeModelConfig> =
+        gas_search_table(args.plume.as_deref(), mode, "--plume", "a gas-field table")?;
+    let expert: Option<ExpertConfig> =
+        gas_search_table(args.expert.as_deref(), mode, "--expert", "an expert table")?;
+    if let (Some(e), Some(path)) = (&expert, &args.expert) {
+        e.validate()
+            .with_context(|| format!("the expert in {}", path.display()))?;
+    }
     let methods: Vec<String> = args
         .methods
         .split(',')
