@@ -8,7 +8,9 @@
 //! `--reward-goal source` pays the reward for approaching the true source instead of the local
 //! goal, and `--sensor-noise STD` trains with noisy gas readings (neither is in the paper). An
 //! `[expert]` table in the TOML replaces GFOA behind K after phase 1, e.g. the pooled-gradient
-//! expert of `configs/train-pooled-expert-raw.toml` (not in the paper).
+//! expert of `configs/train-pooled-expert-raw.toml`, and a `[phase1_expert]` table replaces the
+//! oracle in phase 1, e.g. the goal 1 m toward the source of `configs/train-ahead-ours.toml`
+//! (neither is in the paper).
 //!
 //! ```sh
 //! # the default run (1500 + 500 episodes, default network) into out/train:
@@ -156,6 +158,10 @@ struct TrainConfig {
     /// The expert behind K after phase 1 (phase 2, the dynamic and the final phase; gasnav-expert's
     /// `ExpertConfig`, TOML `[expert]` with its `kind`). `None` = the task's GFOA, the paper.
     expert: Option<ExpertConfig>,
+    /// The expert behind K in phase 1 (TOML `[phase1_expert]`). `None` = the oracle, the paper's
+    /// true source; e.g. `kind = "oracle_ahead"` caps the goal 1 m toward the source, the look
+    /// of the pooled expert's K (not in the paper).
+    phase1_expert: Option<ExpertConfig>,
     /// Evaluate the greedy actor every this many training episodes (0 = never).
     eval_every_episodes: u64,
     /// Independent held-out seeds per periodic evaluation (count).
@@ -198,6 +204,7 @@ impl Default for TrainConfig {
             reward_goal: None,
             sensor_noise: None,
             expert: None,
+            phase1_expert: None,
             eval_every_episodes: 100,
             eval_seeds: 2,
             eval_episodes: 25,
@@ -427,11 +434,14 @@ impl Args {
         if let Some(n) = &c.sensor_noise {
             n.validate()?;
         }
-        if let Some(e) = &c.expert {
-            if c.method == Method::Raw {
-                bail!("`expert` is for the methods that read K (ours, expert-raw), not raw");
+        for (name, e) in [("expert", &c.expert), ("phase1_expert", &c.phase1_expert)] {
+            if let Some(e) = e {
+                if c.method == Method::Raw {
+                    bail!("`{name}` is for the methods that read K (ours, expert-raw), not raw");
+                }
+                e.validate()
+                    .with_context(|| format!("the `{name}` table"))?;
             }
-            e.validate()?;
         }
         if self.safe_distance_m.is_some()
             || self.obstacle_gain.is_some()
@@ -527,7 +537,9 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
             vec![
                 (
                     "oracle",
-                    train.clone().with_expert(ExpertConfig::Oracle),
+                    train
+                        .clone()
+                        .with_expert(c.phase1_expert.unwrap_or(ExpertConfig::Oracle)),
                     c.phase1_episodes,
                 ),
                 (

@@ -8,7 +8,7 @@ use crate::expert::Expert;
 use crate::gfoa::Gfoa;
 use crate::gfoa_config::GfoaConfig;
 use crate::gradient::{GradientAscent, GradientConfig};
-use crate::oracle::Oracle;
+use crate::oracle::{Oracle, OracleAheadConfig};
 use crate::run_and_tumble::{RunAndTumble, RunAndTumbleConfig};
 use crate::surge_cast::{SurgeCast, SurgeCastConfig};
 
@@ -26,6 +26,8 @@ pub enum ExpertConfig {
     Gfoa(GfoaConfig),
     /// [`Oracle`]: the true source from each observation.
     Oracle,
+    /// [`Oracle::ahead`]: a goal at most `step_m` toward the true source, every step.
+    OracleAhead(OracleAheadConfig),
     /// [`RunAndTumble`] (E. coli).
     RunAndTumble(RunAndTumbleConfig),
     /// [`Braitenberg`] vehicle 2b.
@@ -52,6 +54,7 @@ impl ExpertConfig {
         match self {
             Self::Gfoa(c) => c.validate(),
             Self::Oracle => Ok(()),
+            Self::OracleAhead(c) => c.validate(),
             Self::RunAndTumble(c) => c.validate(),
             Self::Braitenberg(c) => c.validate(),
             Self::SurgeCast(c) => c.validate(),
@@ -67,6 +70,7 @@ impl ExpertConfig {
         Ok(match *self {
             Self::Gfoa(c) => Box::new(Gfoa::new(c, seed)?),
             Self::Oracle => Box::new(Oracle::new()),
+            Self::OracleAhead(c) => Box::new(Oracle::ahead(c)?),
             Self::RunAndTumble(c) => Box::new(RunAndTumble::new(c, seed)?),
             Self::Braitenberg(c) => Box::new(Braitenberg::new(c)?),
             Self::SurgeCast(c) => Box::new(SurgeCast::new(c, seed)?),
@@ -85,6 +89,10 @@ mod tests {
             (ExpertConfig::default(), "gfoa"),
             (ExpertConfig::Gfoa(GfoaConfig::plain()), "gfoa-plain"),
             (ExpertConfig::Oracle, "oracle"),
+            (
+                ExpertConfig::OracleAhead(OracleAheadConfig::default()),
+                "oracle-ahead",
+            ),
             (
                 ExpertConfig::RunAndTumble(RunAndTumbleConfig::default()),
                 "run-and-tumble",

@@ -37,6 +37,6 @@ pub use gfoa::{Gfoa, GfoaMove};
 pub use gfoa_config::{CauchyStep, GfoaConfig};
 pub use gradient::{GradientAscent, GradientConfig, pooled_gradient, ring_gradient};
 pub use observation::{GasObservation, RingSample, SearchArea};
-pub use oracle::Oracle;
+pub use oracle::{Oracle, OracleAheadConfig};
 pub use run_and_tumble::{RunAndTumble, RunAndTumbleConfig};
 pub use surge_cast::{SurgeCast, SurgeCastConfig, SurgeCastPhase};

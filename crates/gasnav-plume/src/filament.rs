@@ -74,6 +74,10 @@ pub struct FilamentConfig {
     pub cutoff_sigmas: f64,
     /// Side of the query bins (m). Default 0.5 m.
     pub bin_size_m: f64,
+    /// Seconds of release and transport run at construction and at every
+    /// [`reset`](FilamentModel::reset), so the plume is established when a search starts
+    /// (s, >= 0; at most 10^7 sub-steps). Default 0: an empty room, the source just opened.
+    pub spin_up_s: f64,
 }
 
 impl Default for FilamentConfig {
@@ -92,6 +96,7 @@ impl Default for FilamentConfig {
             time_step_s: 0.1,
             cutoff_sigmas: 3.0,
             bin_size_m: 0.5,
+            spin_up_s: 0.0,
         }
     }
 }
@@ -121,6 +126,13 @@ impl FilamentConfig {
         check_positive("time_step_s", self.time_step_s)?;
         check_positive("cutoff_sigmas", self.cutoff_sigmas)?;
         check_positive("bin_size_m", self.bin_size_m)?;
+        check_non_negative("spin_up_s", self.spin_up_s)?;
+        if self.spin_up_s / self.time_step_s > 1.0e7 {
+            return Err(PlumeError::InvalidConfig(format!(
+                "spin_up_s = {} s would take more than 10^7 sub-steps of {} s",
+                self.spin_up_s, self.time_step_s
+            )));
+        }
         if self.max_filaments == 0 {
             return Err(PlumeError::InvalidConfig(
                 "max_filaments must be >= 1".into(),
@@ -171,8 +183,9 @@ pub struct FilamentModel {
 }
 
 impl FilamentModel {
-    /// A model with no filaments yet, source at `source_m` (map frame, m), filaments kept
-    /// while inside `bounds` (xy), randomness drawn from `seed`.
+    /// A model whose source at `source_m` (map frame, m) has released for `spin_up_s` (no
+    /// filaments yet by default), filaments kept while inside `bounds` (xy), randomness drawn
+    /// from `seed`.
     ///
     /// # Errors
     /// Config and bounds validation errors; [`PlumeError::SourceOutsideDomain`] when the
@@ -218,11 +231,12 @@ impl FilamentModel {
             bin_start: vec![0; nbx * nby + 1],
             bin_items: Vec::new(),
         };
-        model.rebuild_index();
+        model.spin_up();
         Ok(model)
     }
 
-    /// Empties the plume and restarts time and randomness from `seed`.
+    /// Empties the plume, restarts time and randomness from `seed`, and runs the spin-up
+    /// (`spin_up_s`; the model's time then starts at `spin_up_s`).
     pub fn reset(&mut self, seed: u64) {
         self.rng = ChaCha8Rng::seed_from_u64(seed);
         self.filaments.clear();
@@ -230,6 +244,18 @@ impl FilamentModel {
         self.release_accumulator = 0.0;
         self.time_s = 0.0;
         self.skipped_releases = 0;
+        self.spin_up();
+    }
+
+    /// Runs `spin_up_s` of release and transport from the current (empty) state, in sub-steps
+    /// of at most `time_step_s` (validated to be at most 10^7 of them), and rebuilds the index.
+    fn spin_up(&mut self) {
+        let spin_s = self.config.spin_up_s;
+        if spin_s > 0.0 {
+            let n = (spin_s / self.config.time_step_s).ceil().max(1.0);
+            self.evolve(n as usize, spin_s / n);
+            self.time_s = spin_s;
+        }
         self.rebuild_index();
     }
 
@@ -550,6 +576,35 @@ mod tests {
             "{}",
             m.filament_count()
         );
+    }
+
+    #[test]
+    fn spin_up_equals_advancing_an_empty_model_and_repeats_after_reset() {
+        let spun = FilamentConfig {
+            spin_up_s: 12.0,
+            ..Default::default()
+        };
+        let source = Point3::new(-2.0, 0.0, 0.2);
+        let mut a = FilamentModel::new(spun, source, bounds(), 7).unwrap();
+        let mut b = FilamentModel::new(FilamentConfig::default(), source, bounds(), 7).unwrap();
+        assert_eq!(b.filament_count(), 0);
+        b.advance(12.0).unwrap();
+        assert!(a.filament_count() > 50, "{}", a.filament_count());
+        assert_eq!(a.filament_count(), b.filament_count());
+        assert_eq!(a.time_s(), 12.0);
+        let probe = Point3::new(-1.0, 0.0, 0.2);
+        assert_eq!(a.concentration(&probe), b.concentration(&probe));
+        let before: Vec<_> = a.filament_positions().collect();
+        a.advance(1.0).unwrap();
+        a.reset(7);
+        assert_eq!(a.filament_positions().collect::<Vec<_>>(), before);
+        for spin_up_s in [-1.0, f64::NAN, 1.0e9] {
+            let bad = FilamentConfig {
+                spin_up_s,
+                ..Default::default()
+            };
+            assert!(FilamentModel::new(bad, source, bounds(), 0).is_err());
+        }
     }
 
     #[test]
