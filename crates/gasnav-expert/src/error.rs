@@ -52,14 +52,6 @@ pub enum ExpertError {
     /// The expert needs a wind measurement and the observation has none.
     #[error("this expert needs a wind measurement (GasObservation::wind_mps is None)")]
     MissingWind,
-    /// The measured wind is too weak to define an upwind direction.
-    #[error("wind speed {speed_mps} m/s is below the expert's minimum {min_mps} m/s")]
-    WindTooWeak {
-        /// Measured wind speed, m/s.
-        speed_mps: f64,
-        /// Configured minimum, m/s.
-        min_mps: f64,
-    },
     /// The oracle was asked for a goal without a true source.
     #[error("the oracle needs GasObservation::true_source or a fixed source")]
     MissingTrueSource,

@@ -151,8 +151,10 @@ pub enum SurgeCastPhase {
 /// k-th cast leg (k = 0, 1, ...) goes `cast_width_m * cast_growth^k` (at most `max_cast_m`)
 /// crosswind, alternating sides (the first side drawn from the seed), plus `cast_downwind_m`
 /// downwind so an overshoot past the source is recovered. A new detection ends the cast.
-/// Needs wind: [`ExpertError::MissingWind`] without it, [`ExpertError::WindTooWeak`] below
-/// `min_wind_mps`. Ring samples are not used.
+/// Needs wind: [`ExpertError::MissingWind`] without it. In a calm (a measured wind below
+/// `min_wind_mps`, e.g. while a meandering draught turns) it keeps the last upwind direction it
+/// measured in the episode, and before it has measured one it proposes its own position (it
+/// waits for the wind) and keeps its phase. Ring samples are not used.
 #[derive(Debug, Clone)]
 pub struct SurgeCast {
     config: SurgeCastConfig,
@@ -162,6 +164,8 @@ pub struct SurgeCast {
     side: f64,
     /// Highest reading of the current track (decayed while casting), field unit.
     reference: f64,
+    /// Last upwind unit vector measured at or above `min_wind_mps` in this episode.
+    upwind: Option<Vector2<f64>>,
 }
 
 impl SurgeCast {
@@ -177,6 +181,7 @@ impl SurgeCast {
             phase: None,
             side: 1.0,
             reference: 0.0,
+            upwind: None,
         };
         s.reset(seed);
         Ok(s)
@@ -204,6 +209,7 @@ impl Expert for SurgeCast {
         self.rng = ChaCha8Rng::seed_from_u64(seed);
         self.phase = None;
         self.reference = 0.0;
+        self.upwind = None;
         self.side = if self.rng.random::<bool>() { 1.0 } else { -1.0 };
     }
 
@@ -211,13 +217,12 @@ impl Expert for SurgeCast {
         obs.validate()?;
         let wind = obs.wind_mps.ok_or(ExpertError::MissingWind)?;
         let speed = wind.norm();
-        if speed < self.config.min_wind_mps {
-            return Err(ExpertError::WindTooWeak {
-                speed_mps: speed,
-                min_mps: self.config.min_wind_mps,
-            });
+        if speed >= self.config.min_wind_mps {
+            self.upwind = Some(-wind / speed);
         }
-        let upwind = -wind / speed;
+        let Some(upwind) = self.upwind else {
+            return Ok(obs.clamp_goal(obs.position));
+        };
         let crosswind = Vector2::new(-upwind.y, upwind.x);
         let cfg = self.config;
         let c = obs.concentration;
@@ -276,13 +281,28 @@ mod tests {
     }
 
     #[test]
-    fn wind_errors_are_typed() {
+    fn missing_wind_is_an_error_and_a_calm_keeps_the_last_upwind() {
         let mut s = SurgeCast::new(SurgeCastConfig::default(), 4).unwrap();
-        let obs = GasObservation::new(Point2::origin(), 0.0, 1.0, &[]);
+        let p = Point2::new(1.0, 2.0);
+        let obs = GasObservation::new(p, 0.0, 1.0, &[]);
         assert_eq!(s.propose(&obs), Err(ExpertError::MissingWind));
-        let err = s
-            .propose(&obs.with_wind(Vector2::new(0.001, 0.0)))
-            .unwrap_err();
-        assert!(matches!(err, ExpertError::WindTooWeak { .. }));
+        let calm = obs.with_wind(Vector2::new(0.001, 0.0));
+        // No upwind measured yet: wait where it is, in no phase.
+        assert_eq!(s.propose(&calm), Ok(p));
+        assert_eq!(s.phase(), None);
+        let wind = obs.with_wind(Vector2::new(0.0, 0.5)); // upwind is -y.
+        assert_relative_eq!(
+            s.propose(&wind).unwrap(),
+            Point2::new(1.0, 1.75),
+            epsilon = 1e-12
+        );
+        // Calm again, same reading: it still surges, along the direction it last measured.
+        assert_relative_eq!(
+            s.propose(&calm).unwrap(),
+            Point2::new(1.0, 1.75),
+            epsilon = 1e-12
+        );
+        s.reset(4);
+        assert_eq!(s.propose(&calm), Ok(p));
     }
 }
