@@ -1,5 +1,6 @@
 //! The shipped policies, the integrated one in `policies/default/`, the same method with the
-//! pooled-gradient expert in `policies/pooled/`, the Raw Data baseline in `policies/raw/` and the
+//! pooled-gradient expert in `policies/pooled/`, an actor trained with that expert and a 3 m
+//! range image in `policies/pooled-3m/`, the Raw Data baseline in `policies/raw/` and the
 //! expert-and-raw ablation in `policies/expert-raw/`, load with the public API (gasnav-sac's
 //! `load_actor` through gasnav-task's `SacPolicy`), match their recorded tasks' frame shape, and
 //! drive a fixed easy episode (S_r 4x4/10; the policy's own expert, raw concentrations or both;
@@ -15,9 +16,10 @@ use gasnav::task::{
 use std::path::{Path, PathBuf};
 
 /// The shipped policies: directory under `policies/` and the guidance mode they read.
-const SHIPPED: [(&str, GuidanceMode); 4] = [
+const SHIPPED: [(&str, GuidanceMode); 5] = [
     ("default", GuidanceMode::Expert),
     ("pooled", GuidanceMode::Expert),
+    ("pooled-3m", GuidanceMode::Expert),
     ("raw", GuidanceMode::RawData),
     ("expert-raw", GuidanceMode::ExpertAndRaw),
 ];
@@ -51,13 +53,17 @@ fn easy_config(name: &str, mode: GuidanceMode) -> TaskConfig {
 }
 
 #[test]
-fn the_pooled_policy_runs_the_pooled_expert_of_configs() {
-    let shipped = TaskConfig::from_toml_file(&policy_dir("pooled").join("task.toml")).unwrap();
+fn the_pooled_policies_run_the_pooled_expert_of_configs() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/expert-pooled-gradient.toml");
     let file: ExpertConfig = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let pooled = ExpertConfig::Gradient(GradientConfig::pooled());
-    assert_eq!(shipped.guidance.expert, pooled);
     assert_eq!(file, pooled);
+    for name in ["pooled", "pooled-3m"] {
+        let shipped = TaskConfig::from_toml_file(&policy_dir(name).join("task.toml")).unwrap();
+        assert_eq!(shipped.guidance.expert, pooled, "{name}");
+    }
+    let three = TaskConfig::from_toml_file(&policy_dir("pooled-3m").join("task.toml")).unwrap();
+    assert_eq!(three.image.range.max_range_m, 3.0);
 }
 
 fn run_once(name: &str, mode: GuidanceMode) -> EpisodeSummary {

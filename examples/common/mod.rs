@@ -70,10 +70,13 @@ pub(crate) fn display_relative(path: &Path) -> String {
         .to_string()
 }
 
-/// The best shipped policy for `search`: `policies/pooled/` (the shipped actor with the
-/// pooled-gradient expert behind K, docs/results.md), else [`shipped_policy`].
+/// The best shipped policy for `search`: `policies/pooled-3m/` (the integrated actor with the
+/// best score on the model-selection episodes: trained with the pooled-gradient expert behind K
+/// and a 3 m range image, docs/results.md), else `policies/pooled/`, else [`shipped_policy`].
 pub(crate) fn best_shipped_policy() -> Option<PathBuf> {
-    policy_if_present(policies_dir("pooled")).or_else(shipped_policy)
+    policy_if_present(policies_dir("pooled-3m"))
+        .or_else(|| policy_if_present(policies_dir("pooled")))
+        .or_else(shipped_policy)
 }
 
 /// The task a `method` runs in, from the preset's `config`: the Raw Data policy (`raw`) reads
