@@ -27,10 +27,10 @@ struct Args {
     #[arg(long)]
     config: Option<PathBuf>,
     /// Method: auto (the best shipped policy behind the safety shield: `policies/pooled-3m/`,
-    /// else `policies/pooled/`, else `policies/default/`; Tradition if none is shipped), tradition, greedy, random, sac (the
-    /// policy alone, as in the paper), raw (the shipped Raw Data baseline, reading raw ring
-    /// concentrations); a `+shield` suffix (e.g. `sac+shield`, `greedy+shield`) adds the
-    /// swept-footprint safety shield (not in the paper).
+    /// else `policies/pooled/`, else `policies/default/`; Tradition if none is shipped),
+    /// tradition, greedy, random, sac (the policy alone, as in the paper), raw (the shipped Raw
+    /// Data baseline, reading raw ring concentrations); a `+shield` suffix (e.g. `sac+shield`,
+    /// `greedy+shield`) adds the swept-footprint safety shield (not in the paper).
     #[arg(long, default_value = "auto")]
     method: String,
     /// Policy checkpoint directory for `sac` or `raw` (actor.safetensors + network.json;
