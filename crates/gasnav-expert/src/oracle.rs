@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{ExpertError, Result, check_positive};
 use crate::expert::Expert;
+use crate::geometry::bound_length;
 use crate::observation::GasObservation;
 
 /// Proposes the true source position, Sec. V-B ("accurate gas source location information as
@@ -108,17 +109,12 @@ impl Expert for Oracle {
             .true_source
             .or(self.fixed_source)
             .ok_or(ExpertError::MissingTrueSource)?;
+        let to_source = source - obs.position;
         let goal = match self.step_m {
-            Some(step) => {
-                let to_source = source - obs.position;
-                let distance = to_source.norm();
-                if distance > step {
-                    obs.position + to_source * (step / distance)
-                } else {
-                    source
-                }
+            Some(step) if to_source.norm() > step => {
+                obs.position + bound_length(to_source, 0.0, step)
             }
-            None => source,
+            _ => source,
         };
         Ok(obs.clamp_goal(goal))
     }
