@@ -128,6 +128,11 @@ struct TrainConfig {
     /// Optional phase 4 episodes: back on the training preset with phase 2's guidance, after
     /// the dynamic phase (0 = none).
     final_episodes: u64,
+    /// Interleave the dynamic preset into the final phase (not in the paper): episode `j` of
+    /// the final phase (counted from its start) runs on `dynamic_preset` when `j` is a multiple
+    /// of this, on the training preset otherwise. 0 = never (the paper's sequential phases);
+    /// 2 = every other episode; 1 = all of them.
+    final_dynamic_every: u64,
     /// Network preset; `None` keeps `trainer.sac.network`.
     network: Option<NetworkPreset>,
     /// LiDAR azimuth columns override (beams per ring; `None` = the task default 1800).
@@ -194,6 +199,7 @@ impl Default for TrainConfig {
             dynamic_episodes: 0,
             dynamic_preset: "sd-4x4-10".to_owned(),
             final_episodes: 0,
+            final_dynamic_every: 0,
             network: None,
             lidar_columns: None,
             reward: None,
@@ -251,6 +257,9 @@ struct Args {
     /// Phase 4 episodes (training preset, phase 2's guidance, after the dynamic phase).
     #[arg(long)]
     final_episodes: Option<u64>,
+    /// Run every N-th episode of phase 4 on the dynamic preset (0 = none).
+    #[arg(long, value_name = "N")]
+    final_dynamic_every: Option<u64>,
     /// Training scene preset.
     #[arg(long)]
     preset: Option<String>,
@@ -409,6 +418,7 @@ impl Args {
         set!(self.phase2_episodes => c.phase2_episodes);
         set!(self.dynamic_episodes => c.dynamic_episodes);
         set!(self.final_episodes => c.final_episodes);
+        set!(self.final_dynamic_every => c.final_dynamic_every);
         set!(self.preset => c.preset);
         set!(self.run => c.run);
         set!(self.eval_every => c.eval_every_episodes);
@@ -472,12 +482,22 @@ impl Args {
     }
 }
 
-/// One phase of the schedule: its name, task and first episode index.
+/// One phase of the schedule: its name, task and episode count.
 #[derive(Debug, Clone)]
 struct Phase {
     name: &'static str,
     task: TaskConfig,
     episodes: u64,
+    /// A second task interleaved into the phase: episode `j` of the phase runs on it when
+    /// `j % every == 0` (`TrainConfig::final_dynamic_every`).
+    mix: Option<Mix>,
+}
+
+/// A task interleaved into a phase every `every` episodes.
+#[derive(Debug, Clone)]
+struct Mix {
+    task: TaskConfig,
+    every: u64,
 }
 
 /// The phases of `c` (phases with 0 episodes are left out).
@@ -541,13 +561,15 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
                         .clone()
                         .with_expert(c.phase1_expert.unwrap_or(ExpertConfig::Oracle)),
                     c.phase1_episodes,
+                    None,
                 ),
                 (
                     if c.expert.is_some() { "expert" } else { "gfoa" },
                     train.clone(),
                     c.phase2_episodes,
+                    None,
                 ),
-                ("dynamic", dynamic, c.dynamic_episodes),
+                ("dynamic", dynamic.clone(), c.dynamic_episodes, None),
                 (
                     if c.expert.is_some() {
                         "expert-final"
@@ -556,30 +578,32 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
                     },
                     train,
                     c.final_episodes,
+                    Some(dynamic),
                 ),
             ]
         }
         Method::Raw => {
             let raw = train.with_mode(GuidanceMode::RawData);
+            let dynamic = dynamic.with_mode(GuidanceMode::RawData);
             vec![
-                ("raw", raw.clone(), c.phase1_episodes),
-                ("raw-2", raw.clone(), c.phase2_episodes),
-                (
-                    "raw-dynamic",
-                    dynamic.with_mode(GuidanceMode::RawData),
-                    c.dynamic_episodes,
-                ),
-                ("raw-final", raw, c.final_episodes),
+                ("raw", raw.clone(), c.phase1_episodes, None),
+                ("raw-2", raw.clone(), c.phase2_episodes, None),
+                ("raw-dynamic", dynamic.clone(), c.dynamic_episodes, None),
+                ("raw-final", raw, c.final_episodes, Some(dynamic)),
             ]
         }
     };
     Ok(list
         .into_iter()
-        .filter(|(_, _, n)| *n > 0)
-        .map(|(name, task, episodes)| Phase {
+        .filter(|(_, _, n, _)| *n > 0)
+        .map(|(name, task, episodes, mix)| Phase {
             name,
             task: apply(task),
             episodes,
+            mix: mix.filter(|_| c.final_dynamic_every > 0).map(|task| Mix {
+                task: apply(task),
+                every: c.final_dynamic_every,
+            }),
         })
         .collect())
 }
@@ -602,19 +626,25 @@ struct TrainingShield {
     penalty: f32,
 }
 
-/// The trainer's environment: one [`GasSearchEnv`] per phase, chosen by the episode index.
+/// The trainer's environment: one [`GasSearchEnv`] per phase (two for a phase with a
+/// [`Mix`]), chosen by the episode index.
 ///
 /// The trainer resets episode `k` with `episode_seed(trainer_seed, k)`; this wrapper maps that
-/// seed back to `k` (a precomputed table: the map is injective), picks the phase of `k`, and
-/// resets the phase's env with `training_seed(run, k)`. Because the phase is a function of the
+/// seed back to `k` (a precomputed table: the map is injective), picks the phase of `k` and its
+/// env, and resets that env with `training_seed(run, k)`. Because the env is a function of the
 /// seed alone, a resumed trainer rebuilds an interrupted episode in the right phase.
 struct CurriculumEnv {
     envs: Vec<GasSearchEnv>,
+    /// Per phase: its env, and its mixed-in env with the mix period.
+    slots: Vec<(usize, Option<(usize, u64)>)>,
     /// Exclusive end episode index of each phase.
     ends: Vec<u64>,
     index_of_seed: HashMap<u64, u64>,
     run: u64,
+    /// Index of the env of the current episode in `envs`.
     active: usize,
+    /// Phase of the current episode.
+    phase: usize,
     episode: u64,
     finished: Vec<Finished>,
     shield: Option<TrainingShield>,
@@ -629,12 +659,22 @@ impl CurriculumEnv {
         shield: Option<TrainingShield>,
     ) -> Result<Self> {
         let mut envs = Vec::new();
+        let mut add = |task: &TaskConfig| -> Result<usize> {
+            let mut env = GasSearchEnv::new(task.clone())?;
+            env.set_seed_role(SeedRole::Training);
+            envs.push(env);
+            Ok(envs.len() - 1)
+        };
+        let mut slots = Vec::new();
         let mut ends = Vec::new();
         let mut end = 0;
         for p in phases {
-            let mut env = GasSearchEnv::new(p.task.clone())?;
-            env.set_seed_role(SeedRole::Training);
-            envs.push(env);
+            let main = add(&p.task)?;
+            let mix = match &p.mix {
+                Some(m) => Some((add(&m.task)?, m.every)),
+                None => None,
+            };
+            slots.push((main, mix));
             end += p.episodes;
             ends.push(end);
         }
@@ -647,10 +687,12 @@ impl CurriculumEnv {
             .collect();
         Ok(Self {
             envs,
+            slots,
             ends,
             index_of_seed,
             run,
             active: 0,
+            phase: 0,
             episode: 0,
             finished: Vec::new(),
             shield,
@@ -663,6 +705,20 @@ impl CurriculumEnv {
             .iter()
             .position(|&e| episode < e)
             .unwrap_or(self.ends.len().saturating_sub(1))
+    }
+
+    /// Index in `envs` of the env that runs `episode` of `phase`.
+    fn env_of(&self, phase: usize, episode: u64) -> usize {
+        let start = phase
+            .checked_sub(1)
+            .and_then(|p| self.ends.get(p))
+            .copied()
+            .unwrap_or(0);
+        match self.slots.get(phase) {
+            Some(&(_, Some((mix, every)))) if (episode.saturating_sub(start)) % every == 0 => mix,
+            Some(&(main, _)) => main,
+            None => 0,
+        }
     }
 
     fn total_episodes(&self) -> u64 {
@@ -694,7 +750,8 @@ impl Environment for CurriculumEnv {
             None => (self.total_episodes(), seed),
         };
         self.episode = k;
-        self.active = self.phase_of(k);
+        self.phase = self.phase_of(k);
+        self.active = self.env_of(self.phase, k);
         self.interventions = 0;
         self.active_env().reset(s)
     }
@@ -722,7 +779,7 @@ impl Environment for CurriculumEnv {
             let outcome = self.envs[self.active].info().outcome;
             self.finished.push(Finished {
                 episode: self.episode,
-                phase: self.active,
+                phase: self.phase,
                 outcome,
                 interventions: self.interventions,
             });
@@ -956,7 +1013,13 @@ fn main() -> Result<()> {
         config.trainer.sac.network.head_hidden,
         phases
             .iter()
-            .map(|p| format!("{} {} x {}", p.name, p.task.name, p.episodes))
+            .map(|p| match &p.mix {
+                Some(m) => format!(
+                    "{} {} x {} (every {} on {})",
+                    p.name, p.task.name, p.episodes, m.every, m.task.name
+                ),
+                None => format!("{} {} x {}", p.name, p.task.name, p.episodes),
+            })
             .collect::<Vec<_>>()
             .join(", ")
     );
