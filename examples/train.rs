@@ -330,6 +330,10 @@ struct Args {
     /// Reward guide gain beta_g, per m of approach (paper 0.07).
     #[arg(long)]
     guide_gain: Option<f64>,
+    /// Reward added on a step where the robot neither moves nor turns (`RewardConfig::wait_reward`,
+    /// <= 0; not in the paper, default 0).
+    #[arg(long)]
+    wait_reward: Option<f64>,
     /// Train behind the safety shield, charging this much reward per replaced action (not in
     /// the paper; the periodic evaluations are shielded too).
     #[arg(long)]
@@ -456,11 +460,13 @@ impl Args {
         if self.safe_distance_m.is_some()
             || self.obstacle_gain.is_some()
             || self.guide_gain.is_some()
+            || self.wait_reward.is_some()
         {
             let r = c.reward.get_or_insert_with(RewardConfig::default);
             set!(self.safe_distance_m => r.safe_distance_m);
             set!(self.obstacle_gain => r.obstacle_gain);
             set!(self.guide_gain => r.guide_gain);
+            set!(self.wait_reward => r.wait_reward);
         }
         if let Some(r) = &c.reward {
             r.validate()?;

@@ -293,6 +293,7 @@ pub(crate) fn step_record(env: &GasSearchEnv, with_cloud: bool) -> StepRecord {
             ("obstacle", t.obstacle),
             ("guide", t.guide),
             ("step", t.step),
+            ("wait", t.wait),
             ("total", t.total),
         ] {
             step.reward.insert(k.to_owned(), v);

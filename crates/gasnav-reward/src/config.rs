@@ -1,5 +1,6 @@
 //! The reward's constants (Sec. V-A of the paper).
 
+use nalgebra::Isometry2;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, RewardError};
@@ -29,6 +30,20 @@ pub struct RewardConfig {
     pub robot_radius_m: f64,
     /// L_g: the local goal counts as reached within this distance of the robot centre, metres (> 0). Paper: 0.2.
     pub goal_tolerance_m: f64,
+    /// Wait term (not in the paper): reward added on a step where the robot neither moved nor
+    /// turned (reward units, <= 0; see [`RewardConfig::is_wait`]). 0 = the paper, which charges
+    /// waiting only its p_r like any other step.
+    pub wait_reward: f64,
+    /// A step that moves the robot centre less than this is a wait if it also turns less than
+    /// `wait_rotation_rad`, metres (> 0). Default 1 mm, with the default `wait_rotation_rad`:
+    /// only standing still is a wait. gasnav-sim's turns pivot on one wheel and move the centre
+    /// 2.1 cm per 0.5 s step, so 0.03 with `wait_rotation_rad = inf` charges every step but a
+    /// forward one (8.3 cm).
+    pub wait_translation_m: f64,
+    /// A step that turns the robot less than this is a wait if it also moves less than
+    /// `wait_translation_m`, radians (> 0; `inf` counts every turn in place as a wait). Default
+    /// 1 mrad.
+    pub wait_rotation_rad: f64,
 }
 
 impl Default for RewardConfig {
@@ -43,6 +58,9 @@ impl Default for RewardConfig {
             safe_distance_m: 0.6,
             robot_radius_m: 0.1,
             goal_tolerance_m: 0.2,
+            wait_reward: 0.0,
+            wait_translation_m: 1e-3,
+            wait_rotation_rad: 1e-3,
         }
     }
 }
@@ -53,7 +71,7 @@ impl RewardConfig {
     /// # Errors
     /// [`RewardError::InvalidConfig`] naming the first bad field.
     pub fn validate(&self) -> Result<()> {
-        let checks: [(&'static str, f64, bool, &'static str); 9] = [
+        let checks: [(&'static str, f64, bool, &'static str); 11] = [
             (
                 "collision_reward",
                 self.collision_reward,
@@ -108,7 +126,27 @@ impl RewardConfig {
                 self.goal_tolerance_m > 0.0,
                 "must be > 0",
             ),
+            (
+                "wait_reward",
+                self.wait_reward,
+                self.wait_reward <= 0.0,
+                "must be <= 0",
+            ),
+            (
+                "wait_translation_m",
+                self.wait_translation_m,
+                self.wait_translation_m > 0.0,
+                "must be > 0",
+            ),
         ];
+        // The one field where +inf is meaningful (every turn in place is a wait).
+        if self.wait_rotation_rad.is_nan() || self.wait_rotation_rad <= 0.0 {
+            return Err(RewardError::InvalidConfig {
+                field: "wait_rotation_rad",
+                value: self.wait_rotation_rad,
+                reason: "must be > 0 (inf allowed)",
+            });
+        }
         for (field, value, ok, reason) in checks {
             if !value.is_finite() {
                 return Err(RewardError::InvalidConfig {
@@ -126,6 +164,15 @@ impl RewardConfig {
             }
         }
         Ok(())
+    }
+
+    /// Whether a step from `before` to `after` is a wait: the robot centre moved less than
+    /// `wait_translation_m` and the heading turned less than `wait_rotation_rad`.
+    #[must_use]
+    pub fn is_wait(&self, before: &Isometry2<f64>, after: &Isometry2<f64>) -> bool {
+        let moved = (after.translation.vector - before.translation.vector).norm();
+        let turned = after.rotation.angle_to(&before.rotation).abs();
+        moved < self.wait_translation_m && turned < self.wait_rotation_rad
     }
 
     /// Footprint clearance from a distance measured from the robot centre

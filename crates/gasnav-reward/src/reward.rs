@@ -13,7 +13,9 @@
 //! - guide term g_r (Eq. 12): `r_goal` when the robot centre is within L_g of
 //!   the goal, else `beta_g (||g - p_{t-1}|| - ||g - p_t||)`: positive when
 //!   approaching;
-//! - step term p_r: a constant.
+//! - step term p_r: a constant;
+//! - wait term (not in the paper; 0 by default): `wait_reward` on a step where the robot
+//!   neither moved nor turned ([`RewardConfig::is_wait`]), else 0.
 //!
 //! When the expert moves the local goal between two steps, both distances
 //! and both heading errors are measured to the **new** goal `g_t`, so the
@@ -55,7 +57,9 @@ pub struct RewardTerms {
     pub guide: f64,
     /// Step term p_r.
     pub step: f64,
-    /// `yaw + obstacle + guide + step` (Eq. 9).
+    /// Wait term (not in the paper): `wait_reward` when [`RewardTerms::waited`], else 0.
+    pub wait: f64,
+    /// `yaw + obstacle + guide + step + wait` (Eq. 9 plus the wait term).
     pub total: f64,
     /// Heading error to the goal at t - 1, radians in (-pi, pi].
     pub yaw_error_before_rad: f64,
@@ -72,6 +76,8 @@ pub struct RewardTerms {
     pub collision: bool,
     /// The expert moved the goal during the step (`goal_before != goal_after`).
     pub goal_changed: bool,
+    /// The robot neither moved nor turned during the step ([`RewardConfig::is_wait`]).
+    pub waited: bool,
 }
 
 /// The reward function, holding a validated [`RewardConfig`].
@@ -145,7 +151,7 @@ impl Reward {
         wrap(delta.y.atan2(delta.x) - pose.rotation.angle())
     }
 
-    /// Evaluates Eq. 9–12 for one step.
+    /// Evaluates Eq. 9–12 (and the wait term) for one step.
     ///
     /// # Errors
     /// [`RewardError::InvalidInput`] for a non-finite pose or goal, or a NaN / `-inf` clearance.
@@ -192,12 +198,20 @@ impl Reward {
             c.guide_gain * (distance_before - distance_after)
         };
         let step = c.step_reward;
+        let waited = c.is_wait(&input.pose_before, &input.pose_after);
+        let wait = if waited { c.wait_reward } else { 0.0 };
+        let mut total = yaw + obstacle + guide + step;
+        // Skipped when 0 so the paper's configuration keeps its exact bits (-0.0 + 0.0 = +0.0).
+        if wait != 0.0 {
+            total += wait;
+        }
         Ok(RewardTerms {
             yaw,
             obstacle,
             guide,
             step,
-            total: yaw + obstacle + guide + step,
+            wait,
+            total,
             yaw_error_before_rad: yaw_error_before,
             yaw_error_after_rad: yaw_error_after,
             goal_distance_before_m: distance_before,
@@ -205,6 +219,7 @@ impl Reward {
             goal_reached,
             collision,
             goal_changed: input.goal_before != input.goal_after,
+            waited,
         })
     }
 }

@@ -30,7 +30,7 @@ proptest! {
             collided,
         };
         let t = reward.evaluate(&input).expect("finite inputs");
-        for v in [t.yaw, t.obstacle, t.guide, t.step, t.total] {
+        for v in [t.yaw, t.obstacle, t.guide, t.step, t.wait, t.total] {
             prop_assert!(v.is_finite());
         }
         // |yaw| <= beta_s * pi; |guide| <= max(r_goal, beta_g * step length); obstacle in [r_collision, 0].

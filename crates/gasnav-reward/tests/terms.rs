@@ -47,6 +47,8 @@ fn paper_constants_are_the_default() {
         (c.safe_distance_m, c.robot_radius_m, c.goal_tolerance_m),
         (0.6, 0.1, 0.2)
     );
+    // The wait term is not in the paper: off by default.
+    assert_eq!(c.wait_reward, 0.0);
     assert_abs_diff_eq!(
         c.clearance_from_centre_distance(0.35),
         0.25,
@@ -223,6 +225,60 @@ fn totals_are_the_sum_of_terms() {
 }
 
 #[test]
+fn waiting_is_charged_only_when_configured() {
+    // Standing still far from the goal: with the paper's constants only p_r, and the wait is
+    // reported but costs nothing.
+    let mut input = base();
+    let t = reward().evaluate(&input).unwrap();
+    assert!(t.waited);
+    assert_eq!((t.wait, t.total), (0.0, -0.01));
+    let waiting = Reward::new(RewardConfig {
+        wait_reward: -0.05,
+        ..Default::default()
+    })
+    .unwrap();
+    let t = waiting.evaluate(&input).unwrap();
+    assert!(t.waited);
+    assert_eq!(t.wait, -0.05);
+    assert_abs_diff_eq!(t.total, -0.06, epsilon = 1e-15);
+    assert_abs_diff_eq!(
+        t.total,
+        t.yaw + t.obstacle + t.guide + t.step + t.wait,
+        epsilon = 1e-15
+    );
+    // A turn in place or a short step is not a wait; motion just under both tolerances is.
+    for (after, waited) in [
+        (pose(0.0, 0.0, 0.2), false),
+        (pose(0.0, 0.0, -2e-3), false),
+        (pose(0.083, 0.0, 0.0), false),
+        (pose(0.0, 2e-3, 0.0), false),
+        (pose(5e-4, 5e-4, 5e-4), true),
+    ] {
+        input.pose_after = after;
+        let t = waiting.evaluate(&input).unwrap();
+        assert_eq!(t.waited, waited, "{after:?}");
+        assert_eq!(t.wait, if waited { -0.05 } else { 0.0 });
+    }
+    // A heading that wraps from just below pi to just above -pi has barely turned.
+    input.pose_before = pose(1.0, 1.0, std::f64::consts::PI - 1e-4);
+    input.pose_after = pose(1.0, 1.0, -std::f64::consts::PI + 1e-4);
+    assert!(
+        waiting
+            .config()
+            .is_wait(&input.pose_before, &input.pose_after)
+    );
+    // With `wait_rotation_rad = inf` a turn in place is a wait too; a forward step still is not.
+    let config: RewardConfig =
+        toml::from_str("wait_reward = -0.05\nwait_rotation_rad = inf").unwrap();
+    let turns = Reward::new(config).unwrap();
+    let mut input = base();
+    input.pose_after = pose(0.0, 0.0, 0.2);
+    assert_eq!(turns.evaluate(&input).unwrap().wait, -0.05);
+    input.pose_after = pose(0.083, 0.0, 0.0);
+    assert!(!turns.evaluate(&input).unwrap().waited);
+}
+
+#[test]
 fn invalid_inputs_and_configs_are_typed_errors() {
     let r = reward();
     let mut input = base();
@@ -267,6 +323,26 @@ fn invalid_inputs_and_configs_are_typed_errors() {
         },
         RewardConfig {
             goal_tolerance_m: -0.1,
+            ..Default::default()
+        },
+        RewardConfig {
+            wait_reward: 0.01,
+            ..Default::default()
+        },
+        RewardConfig {
+            wait_reward: f64::NEG_INFINITY,
+            ..Default::default()
+        },
+        RewardConfig {
+            wait_translation_m: 0.0,
+            ..Default::default()
+        },
+        RewardConfig {
+            wait_rotation_rad: f64::NAN,
+            ..Default::default()
+        },
+        RewardConfig {
+            wait_rotation_rad: -1.0,
             ..Default::default()
         },
     ] {

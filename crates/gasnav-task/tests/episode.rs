@@ -74,6 +74,41 @@ fn success_reward_is_added_to_the_step_that_reaches_the_source_only() {
 }
 
 #[test]
+fn wait_reward_charges_stop_steps_only() {
+    // Stop, turn, stop, drive: the wait term is paid on the two Stop steps and nowhere else.
+    let actions = [
+        Action::Stop,
+        Action::TurnLeft,
+        Action::Stop,
+        Action::Forward,
+    ];
+    let terms = |wait_reward: f64| {
+        let mut config = empty_room_oracle();
+        config.reward.wait_reward = wait_reward;
+        let mut env = GasSearchEnv::new(config).unwrap();
+        env.reset(3).unwrap();
+        actions
+            .iter()
+            .map(|a| {
+                env.step(a.index()).unwrap();
+                env.info().reward.unwrap()
+            })
+            .collect::<Vec<_>>()
+    };
+    let (plain, charged) = (terms(0.0), terms(-0.25));
+    for ((action, p), c) in actions.iter().zip(&plain).zip(&charged) {
+        let stop = *action == Action::Stop;
+        assert_eq!((p.waited, c.waited), (stop, stop), "{action:?}");
+        assert_eq!(p.wait, 0.0);
+        assert_eq!(c.wait, if stop { -0.25 } else { 0.0 });
+        assert_eq!(c.total, if stop { p.total - 0.25 } else { p.total });
+    }
+    let mut bad = empty_room_oracle();
+    bad.reward.wait_reward = 0.5;
+    assert!(GasSearchEnv::new(bad).is_err());
+}
+
+#[test]
 fn driving_into_a_wall_collides_with_r_collision() {
     let config = empty_room_oracle();
     let r_collision = config.reward.collision_reward;
