@@ -332,7 +332,7 @@ struct Args {
     guide_gain: Option<f64>,
     /// Reward added on a step where the robot neither moves nor turns (`RewardConfig::wait_reward`,
     /// <= 0; not in the paper, default 0).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     wait_reward: Option<f64>,
     /// Train behind the safety shield, charging this much reward per replaced action (not in
     /// the paper; the periodic evaluations are shielded too).
