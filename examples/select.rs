@@ -92,41 +92,6 @@ fn mean(values: impl ExactSizeIterator<Item = f64>) -> f64 {
     values.sum::<f64>() / n.max(1) as f64
 }
 
-/// The actors under `run/evaluated/`, by episode, from `from` on.
-fn candidates(run: &Path, from: u64) -> Result<Vec<(u64, PathBuf)>> {
-    let dir = run.join("evaluated");
-    let entries = std::fs::read_dir(&dir).with_context(|| {
-        format!(
-            "reading {} (train with --keep-evaluated-actors)",
-            dir.display()
-        )
-    })?;
-    let mut found = Vec::new();
-    for entry in entries {
-        let path = entry
-            .with_context(|| format!("reading {}", dir.display()))?
-            .path();
-        let episode = path
-            .file_name()
-            .and_then(|n| n.to_str())
-            .and_then(|n| n.parse::<u64>().ok());
-        match episode {
-            Some(e) if e >= from && path.join("actor.safetensors").is_file() => {
-                found.push((e, path));
-            }
-            Some(_) => {}
-            None => tracing::warn!("skipping {}: not an episode directory", path.display()),
-        }
-    }
-    found.sort_unstable_by_key(|c| c.0);
-    anyhow::ensure!(
-        !found.is_empty(),
-        "no evaluated actors from episode {from} on in {}",
-        dir.display()
-    );
-    Ok(found)
-}
-
 fn main() -> Result<()> {
     let args = Args::parse();
     anyhow::ensure!(
@@ -154,7 +119,7 @@ fn main() -> Result<()> {
         .map(|n| Preset::by_name(n.trim()))
         .collect::<Result<_, _>>()?;
     anyhow::ensure!(!presets.is_empty(), "no presets given");
-    let found = candidates(&args.run, args.from_episode)?;
+    let found = common::evaluated_actors(&args.run, args.from_episode)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
 

@@ -1,7 +1,8 @@
 //! The shipped policies, the integrated one in `policies/default/`, the same method with the
 //! pooled-gradient expert in `policies/pooled/`, an actor trained with that expert and a 3 m
 //! range image in `policies/pooled-3m/`, its sibling trained on the dynamic scene as well in
-//! `policies/pooled-3m-dynamic/`, the Raw Data baseline in `policies/raw/` and the
+//! `policies/pooled-3m-dynamic/`, the weight average of a run with Stop charged in
+//! `policies/pooled-3m-wait-avg/`, the Raw Data baseline in `policies/raw/` and the
 //! expert-and-raw ablation in `policies/expert-raw/`, load with the public API (gasnav-sac's
 //! `load_actor` through gasnav-task's `SacPolicy`), match their recorded tasks' frame shape, and
 //! drive a fixed easy episode (S_r 4x4/10; the policy's own expert, raw concentrations or both;
@@ -17,11 +18,12 @@ use gasnav::task::{
 use std::path::{Path, PathBuf};
 
 /// The shipped policies: directory under `policies/` and the guidance mode they read.
-const SHIPPED: [(&str, GuidanceMode); 6] = [
+const SHIPPED: [(&str, GuidanceMode); 7] = [
     ("default", GuidanceMode::Expert),
     ("pooled", GuidanceMode::Expert),
     ("pooled-3m", GuidanceMode::Expert),
     ("pooled-3m-dynamic", GuidanceMode::Expert),
+    ("pooled-3m-wait-avg", GuidanceMode::Expert),
     ("raw", GuidanceMode::RawData),
     ("expert-raw", GuidanceMode::ExpertAndRaw),
 ];
@@ -60,11 +62,16 @@ fn the_pooled_policies_run_the_pooled_expert_of_configs() {
     let file: ExpertConfig = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     let pooled = ExpertConfig::Gradient(GradientConfig::pooled());
     assert_eq!(file, pooled);
-    for name in ["pooled", "pooled-3m", "pooled-3m-dynamic"] {
+    for name in [
+        "pooled",
+        "pooled-3m",
+        "pooled-3m-dynamic",
+        "pooled-3m-wait-avg",
+    ] {
         let shipped = TaskConfig::from_toml_file(&policy_dir(name).join("task.toml")).unwrap();
         assert_eq!(shipped.guidance.expert, pooled, "{name}");
     }
-    for name in ["pooled-3m", "pooled-3m-dynamic"] {
+    for name in ["pooled-3m", "pooled-3m-dynamic", "pooled-3m-wait-avg"] {
         let three = TaskConfig::from_toml_file(&policy_dir(name).join("task.toml")).unwrap();
         assert_eq!(three.image.range.max_range_m, 3.0, "{name}");
     }

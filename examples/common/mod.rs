@@ -70,11 +70,13 @@ pub(crate) fn display_relative(path: &Path) -> String {
         .to_string()
 }
 
-/// The best shipped policy for `search`: `policies/pooled-3m/` (the integrated actor with the
-/// best score on the model-selection episodes: trained with the pooled-gradient expert behind K
-/// and a 3 m range image, docs/results.md), else `policies/pooled/`, else [`shipped_policy`].
+/// The best shipped policy for `search`: `policies/pooled-3m-wait-avg/` (the integrated actor
+/// above every other shipped one in every Table III row: the pooled-gradient expert behind K, a
+/// 3 m range image, Stop charged, weights averaged; docs/results.md), else
+/// `policies/pooled-3m/`, else `policies/pooled/`, else [`shipped_policy`].
 pub(crate) fn best_shipped_policy() -> Option<PathBuf> {
-    policy_if_present(policies_dir("pooled-3m"))
+    policy_if_present(policies_dir("pooled-3m-wait-avg"))
+        .or_else(|| policy_if_present(policies_dir("pooled-3m")))
         .or_else(|| policy_if_present(policies_dir("pooled")))
         .or_else(shipped_policy)
 }
@@ -113,6 +115,42 @@ pub(crate) fn with_policy_inputs(mut config: TaskConfig, dir: Option<&Path>) -> 
         }
     }
     Ok(config)
+}
+
+/// The actors a training run kept under `run/evaluated/<episode>/` (`train
+/// --keep-evaluated-actors`), by episode, from `from` on.
+pub(crate) fn evaluated_actors(run: &Path, from: u64) -> Result<Vec<(u64, PathBuf)>> {
+    let dir = run.join("evaluated");
+    let entries = std::fs::read_dir(&dir).with_context(|| {
+        format!(
+            "reading {} (train with --keep-evaluated-actors)",
+            dir.display()
+        )
+    })?;
+    let mut found = Vec::new();
+    for entry in entries {
+        let path = entry
+            .with_context(|| format!("reading {}", dir.display()))?
+            .path();
+        let episode = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .and_then(|n| n.parse::<u64>().ok());
+        match episode {
+            Some(e) if e >= from && path.join("actor.safetensors").is_file() => {
+                found.push((e, path));
+            }
+            Some(_) => {}
+            None => tracing::warn!("skipping {}: not an episode directory", path.display()),
+        }
+    }
+    found.sort_unstable_by_key(|c| c.0);
+    anyhow::ensure!(
+        !found.is_empty(),
+        "no evaluated actors from episode {from} on in {}",
+        dir.display()
+    );
+    Ok(found)
 }
 
 /// The safety shield's settings on the command line (`gasnav_task::ShieldConfig`; unset flags

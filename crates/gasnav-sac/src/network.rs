@@ -606,6 +606,56 @@ impl Network {
         }
         Ok(())
     }
+
+    /// Sets every parameter to the element-wise mean of `nets`' (weight averaging of
+    /// checkpoints of one run, as in stochastic weight averaging). Each mean is summed in `f64`
+    /// in the order of `nets`, so the result does not depend on the machine.
+    ///
+    /// # Errors
+    /// [`SacError::InvalidConfig`] if `nets` is empty, [`SacError::InvalidShape`] if any of them
+    /// differs from `self` in architecture, [`SacError::NonFinite`] if a mean is not finite;
+    /// `self` is unchanged on error.
+    pub fn set_mean_of(&mut self, nets: &[&Network]) -> Result<()> {
+        if nets.is_empty() {
+            return Err(SacError::InvalidConfig {
+                field: "nets".into(),
+                reason: "the mean of no networks".into(),
+            });
+        }
+        let same = |n: &Network| {
+            n.params.len() == self.params.len()
+                && n.params
+                    .iter()
+                    .zip(&self.params)
+                    .all(|(a, b)| a.name == b.name && a.shape == b.shape)
+        };
+        if !nets.iter().all(|n| same(n)) {
+            return Err(SacError::InvalidShape(
+                "mean of networks of different architectures".into(),
+            ));
+        }
+        #[allow(clippy::cast_precision_loss)]
+        let count = nets.len() as f64;
+        let mut means = Vec::with_capacity(self.params.len());
+        for (i, p) in self.params.iter().enumerate() {
+            let mean: Vec<f32> = (0..p.value.len())
+                .map(|j| {
+                    let sum: f64 = nets.iter().map(|n| f64::from(n.params[i].value[j])).sum();
+                    #[allow(clippy::cast_possible_truncation)]
+                    let m = (sum / count) as f32;
+                    m
+                })
+                .collect();
+            if mean.iter().any(|x| !x.is_finite()) {
+                return Err(SacError::NonFinite("averaged weights"));
+            }
+            means.push(mean);
+        }
+        for (p, mean) in self.params.iter_mut().zip(means) {
+            p.value = mean;
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -722,5 +772,55 @@ mod tests {
         let s1 = spec(1);
         let b1 = replay_batch(s1, &mut rng, 5);
         check_pair(s1, &b1, 5);
+    }
+
+    #[test]
+    fn mean_of_networks_is_elementwise_and_checks_its_inputs() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let s = spec(2);
+        let a = Network::new(&small(), s, 3, "actor", &mut rng).unwrap();
+        let b = Network::new(&small(), s, 3, "actor", &mut rng).unwrap();
+        let mut m = Network::new(&small(), s, 3, "actor", &mut rng).unwrap();
+        m.set_mean_of(&[&a, &b]).unwrap();
+        for ((pm, pa), pb) in m.params().iter().zip(a.params()).zip(b.params()) {
+            for ((x, y), z) in pm.value().iter().zip(pa.value()).zip(pb.value()) {
+                approx::assert_relative_eq!(*x, 0.5 * (y + z), max_relative = 1e-6);
+            }
+        }
+        // The mean of one network is that network, bit for bit.
+        m.set_mean_of(&[&a]).unwrap();
+        assert!(
+            m.params()
+                .iter()
+                .zip(a.params())
+                .all(|(x, y)| x.value() == y.value())
+        );
+        // Errors leave the target unchanged.
+        assert!(matches!(
+            m.set_mean_of(&[]),
+            Err(SacError::InvalidConfig { .. })
+        ));
+        let other = Network::new(&small(), s, 4, "actor", &mut rng).unwrap();
+        assert!(matches!(
+            m.set_mean_of(&[&a, &other]),
+            Err(SacError::InvalidShape(_))
+        ));
+        let renamed = Network::new(&small(), s, 3, "q1", &mut rng).unwrap();
+        assert!(matches!(
+            m.set_mean_of(&[&renamed]),
+            Err(SacError::InvalidShape(_))
+        ));
+        let mut bad = b.clone();
+        bad.params_mut()[0].value_mut()[0] = f32::NAN;
+        assert!(matches!(
+            m.set_mean_of(&[&a, &bad]),
+            Err(SacError::NonFinite(_))
+        ));
+        assert!(
+            m.params()
+                .iter()
+                .zip(a.params())
+                .all(|(x, y)| x.value() == y.value())
+        );
     }
 }
