@@ -634,16 +634,13 @@ impl Network {
                 "mean of networks of different architectures".into(),
             ));
         }
-        #[allow(clippy::cast_precision_loss)]
         let count = nets.len() as f64;
         let mut means = Vec::with_capacity(self.params.len());
         for (i, p) in self.params.iter().enumerate() {
             let mean: Vec<f32> = (0..p.value.len())
                 .map(|j| {
                     let sum: f64 = nets.iter().map(|n| f64::from(n.params[i].value[j])).sum();
-                    #[allow(clippy::cast_possible_truncation)]
-                    let m = (sum / count) as f32;
-                    m
+                    (sum / count) as f32
                 })
                 .collect();
             if mean.iter().any(|x| !x.is_finite()) {
