@@ -253,14 +253,14 @@ mod tests {
     #[test]
     fn a_run_without_kept_actors_is_a_named_error() {
         let dir = tempfile::tempdir().unwrap();
-        let err = candidates(dir.path(), 0).unwrap_err();
+        let err = common::evaluated_actors(dir.path(), 0).unwrap_err();
         assert!(
             format!("{err:#}").contains("--keep-evaluated-actors"),
             "{err:#}"
         );
         std::fs::create_dir_all(dir.path().join("evaluated/notes")).unwrap();
         std::fs::create_dir_all(dir.path().join("evaluated/100")).unwrap();
-        let err = candidates(dir.path(), 0).unwrap_err();
+        let err = common::evaluated_actors(dir.path(), 0).unwrap_err();
         assert!(
             format!("{err:#}").contains("no evaluated actors"),
             "{err:#}"
