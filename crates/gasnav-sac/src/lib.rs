@@ -9,6 +9,7 @@
 //! - [`Policy`]: online inference that encodes one new frame per step.
 //! - [`Trainer`], [`TrainerConfig`], [`TrainCallback`], [`evaluate`]: the training loop.
 //! - [`Trainer::save`], [`Trainer::load`], [`save_actor`], [`load_actor`]: safetensors checkpoints.
+//! - [`Network::set_mean_of`]: weight averaging of several checkpoints of one run.
 
 mod activation;
 mod adam;
