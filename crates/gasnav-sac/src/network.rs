@@ -607,9 +607,9 @@ impl Network {
         Ok(())
     }
 
-    /// Sets every parameter to the element-wise mean of `nets`' (weight averaging of
-    /// checkpoints of one run, as in stochastic weight averaging). Each mean is summed in `f64`
-    /// in the order of `nets`, so the result does not depend on the machine.
+    /// Sets every parameter to the element-wise mean of the same parameter in `nets` (weight
+    /// averaging of checkpoints of one run, as in stochastic weight averaging). Each mean is
+    /// summed in `f64` in the order of `nets`, so the result does not depend on the machine.
     ///
     /// # Errors
     /// [`SacError::InvalidConfig`] if `nets` is empty, [`SacError::InvalidShape`] if any of them
