@@ -89,7 +89,7 @@ fn average(dirs: &[PathBuf]) -> Result<(Network, String, String)> {
     }
     let network: NetworkConfig = serde_json::from_str(&network_text)
         .with_context(|| format!("parsing {}/network.json", first.display()))?;
-    let task: TaskConfig = toml::from_str(&task_text)
+    let task = TaskConfig::from_toml_str(&task_text)
         .with_context(|| format!("parsing {}/task.toml", first.display()))?;
     let spec = GasSearchEnv::new(task)?.spec();
     let actors = dirs

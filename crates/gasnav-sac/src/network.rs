@@ -576,13 +576,7 @@ impl Network {
     /// # Errors
     /// [`SacError::InvalidShape`] if the two networks differ in architecture.
     pub fn soft_update_from(&mut self, other: &Network, tau: f32) -> Result<()> {
-        if self.params.len() != other.params.len()
-            || self
-                .params
-                .iter()
-                .zip(&other.params)
-                .any(|(a, b)| a.shape != b.shape)
-        {
+        if !self.same_shapes(other) {
             return Err(SacError::InvalidShape(
                 "soft update between different architectures".into(),
             ));
@@ -593,6 +587,16 @@ impl Network {
             }
         }
         Ok(())
+    }
+
+    /// Whether `other` has as many parameters as `self`, each of the same shape.
+    fn same_shapes(&self, other: &Network) -> bool {
+        self.params.len() == other.params.len()
+            && self
+                .params
+                .iter()
+                .zip(&other.params)
+                .all(|(a, b)| a.shape == b.shape)
     }
 
     /// Copies every parameter value from `other` (hard target update).
@@ -623,11 +627,11 @@ impl Network {
             });
         }
         let same = |n: &Network| {
-            n.params.len() == self.params.len()
+            self.same_shapes(n)
                 && n.params
                     .iter()
                     .zip(&self.params)
-                    .all(|(a, b)| a.name == b.name && a.shape == b.shape)
+                    .all(|(a, b)| a.name == b.name)
         };
         if !nets.iter().all(|n| same(n)) {
             return Err(SacError::InvalidShape(
