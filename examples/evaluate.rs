@@ -74,10 +74,11 @@ struct Args {
     /// Lower bound on GFOA's Eq. 1 step, m (default: gasnav-task's 0.3 m; 0 = the paper's step).
     #[arg(long)]
     gfoa_min_step_m: Option<f64>,
-    /// Checkpoint directory for `sac` (default: the shipped policy).
+    /// Checkpoint directory for `sac` (default: the shipped policy): an actor directory, or an
+    /// ensemble of them (a directory with an `ensemble.toml`).
     #[arg(long)]
     checkpoint: Option<PathBuf>,
-    /// Checkpoint directory for `raw` (default: the shipped `policies/raw/`).
+    /// Checkpoint directory for `raw` (default: the shipped `policies/raw/`); an ensemble too.
     #[arg(long)]
     raw_checkpoint: Option<PathBuf>,
     /// Sample the trained policy's actions from its distribution (seeded per episode) instead

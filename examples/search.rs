@@ -34,8 +34,8 @@ struct Args {
     /// `greedy+shield`) adds the swept-footprint safety shield (not in the paper).
     #[arg(long, default_value = "auto")]
     method: String,
-    /// Policy checkpoint directory for `sac` or `raw` (actor.safetensors + network.json;
-    /// default: `policies/default/` or `policies/raw/`).
+    /// Policy checkpoint directory for `sac` or `raw` (actor.safetensors + network.json, or an
+    /// ensemble's ensemble.toml; default: `policies/default/` or `policies/raw/`).
     #[arg(long)]
     checkpoint: Option<PathBuf>,
     /// Expert overriding the preset's and the policy's: gfoa, gfoa-plain, oracle, gradient,

@@ -172,3 +172,66 @@ fn check_easy_episode(name: &str, mode: GuidanceMode) {
     assert!(a.final_distance_m < 0.2 + 1e-9, "{a:?}");
     assert!(a.steps < 200);
 }
+
+/// The members `policies/<name>/ensemble.toml` names (relative to it), in voting order.
+fn ensemble_members(name: &str) -> Vec<String> {
+    #[derive(serde::Deserialize)]
+    struct File {
+        members: Vec<String>,
+    }
+    let text = std::fs::read_to_string(policy_dir(name).join("ensemble.toml")).unwrap();
+    let file: File = toml::from_str(&text).unwrap();
+    file.members
+        .iter()
+        .map(|m| m.strip_prefix("../").unwrap().to_owned())
+        .collect()
+}
+
+#[test]
+fn the_shipped_ensemble_votes_with_three_pooled_3m_actors_and_reaches_the_source() {
+    let members = ensemble_members("pooled-3m-ensemble");
+    assert_eq!(
+        members,
+        ["pooled-3m", "pooled-3m-dynamic", "pooled-3m-wait-avg"]
+    );
+    // The members read the same frame: their tasks' images and guidance agree.
+    let tasks: Vec<TaskConfig> = members
+        .iter()
+        .map(|m| TaskConfig::from_toml_file(&policy_dir(m).join("task.toml")).unwrap())
+        .collect();
+    for task in &tasks[1..] {
+        assert_eq!(task.image, tasks[0].image);
+        assert_eq!(task.guidance, tasks[0].guidance);
+    }
+    let run = || {
+        let config = easy_config(&members[0], GuidanceMode::Expert);
+        let mut env = GasSearchEnv::new(config).unwrap();
+        let actors = members
+            .iter()
+            .map(|m| {
+                load_actor(
+                    policy_dir(m).join("actor.safetensors"),
+                    &network(m),
+                    env.spec(),
+                    4,
+                )
+                .unwrap()
+            })
+            .collect();
+        let mut policy = SacPolicy::ensemble("ensemble", actors, ActionSelection::Greedy).unwrap();
+        assert_eq!(policy.members(), 3);
+        run_episode(
+            &mut env,
+            &mut policy,
+            evaluation_seed(SEED_INDEX, EPISODE),
+            ("sr-4x4-10", SEED_INDEX, EPISODE),
+            &mut |_| {},
+        )
+        .unwrap()
+    };
+    let (a, b) = (run(), run());
+    assert_eq!(a.steps, b.steps);
+    assert_eq!(a.episode_return.to_bits(), b.episode_return.to_bits());
+    assert_eq!(a.outcome, EpisodeOutcome::Success, "{a:?}");
+    assert!(a.final_distance_m < 0.2 + 1e-9, "{a:?}");
+}

@@ -4,8 +4,8 @@
 
 use anyhow::{Context, Result, bail};
 use gasnav::record::{self, ConcentrationGrid, Event, EventKind, GasReadings, StepRecord};
-use gasnav::sac::{ActionSelection, Environment, NetworkConfig};
-use gasnav::sim::{ObstacleShape, World};
+use gasnav::sac::{ActionSelection, Environment, NetworkConfig, load_actor};
+use gasnav::sim::{Action, ObstacleShape, World};
 use gasnav::task::{
     EpisodeOutcome, FootprintGuard, GasSearchEnv, GreedyPolicy, GuidanceMode, Policy, RandomPolicy,
     SacPolicy, Shielded, TaskConfig, TraditionPolicy,
@@ -47,9 +47,56 @@ fn policies_dir(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// `dir` if it holds a loadable policy (`actor.safetensors` and `network.json`).
+/// `dir` if it holds a loadable policy: an actor (`actor.safetensors` and `network.json`) or an
+/// ensemble ([`ENSEMBLE_FILE`]).
 fn policy_if_present(dir: PathBuf) -> Option<PathBuf> {
-    (dir.join("actor.safetensors").is_file() && dir.join("network.json").is_file()).then_some(dir)
+    (is_actor_dir(&dir) || dir.join(ENSEMBLE_FILE).is_file()).then_some(dir)
+}
+
+/// Whether `dir` holds one actor (`actor.safetensors` and `network.json`).
+fn is_actor_dir(dir: &Path) -> bool {
+    dir.join("actor.safetensors").is_file() && dir.join("network.json").is_file()
+}
+
+/// The file that makes a policy directory an ensemble of actors (`SacPolicy::ensemble`):
+/// `members = ["../pooled-3m", ...]`, actor directories relative to the ensemble's own.
+pub(crate) const ENSEMBLE_FILE: &str = "ensemble.toml";
+
+/// What [`ENSEMBLE_FILE`] holds.
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct EnsembleFile {
+    /// The members' actor directories, relative to the ensemble's directory, in voting order.
+    members: Vec<PathBuf>,
+}
+
+/// The actor directories the policy directory `dir` stands for: the members its
+/// [`ENSEMBLE_FILE`] names, in order, or `dir` itself when it has none. Every member must be an
+/// actor directory (no nested ensembles).
+pub(crate) fn policy_members(dir: &Path) -> Result<Vec<PathBuf>> {
+    let file = dir.join(ENSEMBLE_FILE);
+    if !file.is_file() {
+        return Ok(vec![dir.to_path_buf()]);
+    }
+    let text =
+        std::fs::read_to_string(&file).with_context(|| format!("reading {}", file.display()))?;
+    let parsed: EnsembleFile =
+        toml::from_str(&text).with_context(|| format!("parsing {}", file.display()))?;
+    anyhow::ensure!(
+        !parsed.members.is_empty(),
+        "{} names no members",
+        file.display()
+    );
+    let members: Vec<PathBuf> = parsed.members.iter().map(|m| dir.join(m)).collect();
+    for member in &members {
+        anyhow::ensure!(
+            is_actor_dir(member),
+            "{}: member {} holds no actor (actor.safetensors and network.json)",
+            file.display(),
+            member.display()
+        );
+    }
+    Ok(members)
 }
 
 /// Where the shipped Raw Data policy lives (`policies/raw/`; evaluated with raw concentrations).
@@ -102,23 +149,54 @@ pub(crate) fn method_config(
 /// and the raw-concentration image) and the expert behind K (`guidance.expert` and its
 /// schedule). A policy must see the images it was trained to read, whatever the scene; callers
 /// that override the expert do so afterwards.
+///
+/// For an ensemble the inputs are its first member's, and every member must have been trained
+/// on the same ones (the same `task.toml` images and guidance, or none).
 pub(crate) fn with_policy_inputs(mut config: TaskConfig, dir: Option<&Path>) -> Result<TaskConfig> {
-    if let Some(dir) = dir
-        && dir.join("task.toml").is_file()
-    {
-        let trained = TaskConfig::from_toml_file(&dir.join("task.toml"))?;
-        config.image = trained.image;
-        if trained.guidance.mode.uses_expert() && config.guidance.mode.uses_expert() {
-            config.guidance.mode = trained.guidance.mode;
-            config.guidance.expert = trained.guidance.expert;
-            config.guidance.max_steps_per_goal = trained.guidance.max_steps_per_goal;
+    let Some(dir) = dir else {
+        return Ok(config);
+    };
+    let members = policy_members(dir)?;
+    let inputs = members
+        .iter()
+        .map(|m| trained_inputs(m))
+        .collect::<Result<Vec<_>>>()?;
+    if let Some((i, _)) = inputs.iter().enumerate().find(|(_, x)| **x != inputs[0]) {
+        bail!(
+            "ensemble {}: member {} was trained on other inputs than {} (task.toml `[image]` or \
+             `[guidance]`); only actors that read the same frame can vote together",
+            dir.display(),
+            members[i].display(),
+            members[0].display()
+        );
+    }
+    if let Some(Some((image, guidance))) = inputs.into_iter().next() {
+        config.image = image;
+        if guidance.mode.uses_expert() && config.guidance.mode.uses_expert() {
+            config.guidance.mode = guidance.mode;
+            config.guidance.expert = guidance.expert;
+            config.guidance.max_steps_per_goal = guidance.max_steps_per_goal;
         }
     }
     Ok(config)
 }
 
+/// The observation images and guidance of the task the actor in `dir` was trained on (its
+/// `task.toml`), if it has one.
+fn trained_inputs(
+    dir: &Path,
+) -> Result<Option<(gasnav::task::ImageConfig, gasnav::task::TaskGuidanceConfig)>> {
+    let path = dir.join("task.toml");
+    if !path.is_file() {
+        return Ok(None);
+    }
+    let trained = TaskConfig::from_toml_file(&path)?;
+    Ok(Some((trained.image, trained.guidance)))
+}
+
 /// The actors a training run kept under `run/evaluated/<episode>/` (`train
-/// --keep-evaluated-actors`), by episode, from `from` on.
+/// --keep-evaluated-actors`), by episode, from `from` on; an `<episode>/` directory may also
+/// hold an ensemble ([`ENSEMBLE_FILE`]), for ranking ensembles with `select`.
 pub(crate) fn evaluated_actors(run: &Path, from: u64) -> Result<Vec<(u64, PathBuf)>> {
     let dir = run.join("evaluated");
     let entries = std::fs::read_dir(&dir).with_context(|| {
@@ -137,7 +215,7 @@ pub(crate) fn evaluated_actors(run: &Path, from: u64) -> Result<Vec<(u64, PathBu
             .and_then(|n| n.to_str())
             .and_then(|n| n.parse::<u64>().ok());
         match episode {
-            Some(e) if e >= from && path.join("actor.safetensors").is_file() => {
+            Some(e) if e >= from && (is_actor_dir(&path) || path.join(ENSEMBLE_FILE).is_file()) => {
                 found.push((e, path));
             }
             Some(_) => {}
@@ -242,18 +320,22 @@ fn make_base_policy(
         "sac" | "raw" => {
             let dir =
                 checkpoint_dir.context("methods `sac` and `raw` need a checkpoint directory")?;
-            let network: NetworkConfig = serde_json::from_str(
-                &std::fs::read_to_string(dir.join("network.json"))
-                    .with_context(|| format!("reading {}/network.json", dir.display()))?,
-            )?;
             let spec = GasSearchEnv::new(config.clone())?.spec();
-            Box::new(SacPolicy::load(
-                method,
-                &dir.join("actor.safetensors"),
-                &network,
-                spec,
-                selection,
-            )?)
+            let actors = policy_members(dir)?
+                .iter()
+                .map(|member| {
+                    let network: NetworkConfig = serde_json::from_str(
+                        &std::fs::read_to_string(member.join("network.json")).with_context(
+                            || format!("reading {}/network.json", member.display()),
+                        )?,
+                    )
+                    .with_context(|| format!("parsing {}/network.json", member.display()))?;
+                    let path = member.join("actor.safetensors");
+                    load_actor(&path, &network, spec, Action::COUNT)
+                        .with_context(|| format!("loading {}", path.display()))
+                })
+                .collect::<Result<Vec<_>>>()?;
+            Box::new(SacPolicy::ensemble(method, actors, selection)?)
         }
         other => bail!(
             "unknown method `{other}` (tradition, greedy, random, sac, raw; any with `{SHIELD_SUFFIX}`)"
