@@ -2,11 +2,12 @@
 //! pooled-gradient expert in `policies/pooled/`, an actor trained with that expert and a 3 m
 //! range image in `policies/pooled-3m/`, its sibling trained on the dynamic scene as well in
 //! `policies/pooled-3m-dynamic/`, the weight average of a run with Stop charged in
-//! `policies/pooled-3m-wait-avg/`, the Raw Data baseline in `policies/raw/` and the
-//! expert-and-raw ablation in `policies/expert-raw/`, load with the public API (gasnav-sac's
-//! `load_actor` through gasnav-task's `SacPolicy`), match their recorded tasks' frame shape, and
-//! drive a fixed easy episode (S_r 4x4/10; the policy's own expert, raw concentrations or both;
-//! the policy's own image settings) deterministically to the source.
+//! `policies/pooled-3m-wait-avg/`, the Raw Data baseline in `policies/raw/`, the
+//! expert-and-raw ablation in `policies/expert-raw/`, and the ensembles of three actors in
+//! `policies/pooled-3m-ensemble/` and `policies/raw-3m-ensemble/`, load with the public API
+//! (gasnav-sac's `load_actor` through gasnav-task's `SacPolicy`), match their recorded tasks'
+//! frame shape, and drive a fixed easy episode (S_r 4x4/10; the policy's own expert, raw
+//! concentrations or both; the policy's own image settings) deterministically to the source.
 #![allow(clippy::unwrap_used, reason = "test helpers")]
 
 use gasnav::expert::{ExpertConfig, GradientConfig};
@@ -173,7 +174,8 @@ fn check_easy_episode(name: &str, mode: GuidanceMode) {
     assert!(a.steps < 200);
 }
 
-/// The members `policies/<name>/ensemble.toml` names (relative to it), in voting order.
+/// The members `policies/<name>/ensemble.toml` names (relative to it), as paths under
+/// `policies/`, in voting order.
 fn ensemble_members(name: &str) -> Vec<String> {
     #[derive(serde::Deserialize)]
     struct File {
@@ -183,28 +185,47 @@ fn ensemble_members(name: &str) -> Vec<String> {
     let file: File = toml::from_str(&text).unwrap();
     file.members
         .iter()
-        .map(|m| m.strip_prefix("../").unwrap().to_owned())
+        .map(|m| match m.strip_prefix("../") {
+            Some(sibling) => sibling.to_owned(),
+            None => format!("{name}/{m}"),
+        })
         .collect()
 }
 
 #[test]
-fn the_shipped_ensemble_votes_with_three_pooled_3m_actors_and_reaches_the_source() {
-    let members = ensemble_members("pooled-3m-ensemble");
-    assert_eq!(
-        members,
-        ["pooled-3m", "pooled-3m-dynamic", "pooled-3m-wait-avg"]
+fn the_shipped_ensembles_vote_with_their_members_and_reach_the_source() {
+    check_ensemble(
+        "pooled-3m-ensemble",
+        &["pooled-3m", "pooled-3m-dynamic", "pooled-3m-wait-avg"],
+        GuidanceMode::Expert,
     );
+    check_ensemble(
+        "raw-3m-ensemble",
+        &[
+            "raw-3m-ensemble/34-raw",
+            "raw-3m-ensemble/35-raw",
+            "raw-3m-ensemble/44-raw",
+        ],
+        GuidanceMode::RawData,
+    );
+}
+
+fn check_ensemble(name: &str, want: &[&str], mode: GuidanceMode) {
+    let members = ensemble_members(name);
+    assert_eq!(members, want, "{name}");
     // The members read the same frame: their tasks' images and guidance agree.
     let tasks: Vec<TaskConfig> = members
         .iter()
         .map(|m| TaskConfig::from_toml_file(&policy_dir(m).join("task.toml")).unwrap())
         .collect();
     for task in &tasks[1..] {
-        assert_eq!(task.image, tasks[0].image);
-        assert_eq!(task.guidance, tasks[0].guidance);
+        assert_eq!(task.image, tasks[0].image, "{name}");
+        assert_eq!(task.guidance, tasks[0].guidance, "{name}");
     }
+    assert_eq!(tasks[0].guidance.mode, mode, "{name}");
+    assert_eq!(tasks[0].image.range.max_range_m, 3.0, "{name}");
     let run = || {
-        let config = easy_config(&members[0], GuidanceMode::Expert);
+        let config = easy_config(&members[0], mode);
         let mut env = GasSearchEnv::new(config).unwrap();
         let actors = members
             .iter()
@@ -218,8 +239,8 @@ fn the_shipped_ensemble_votes_with_three_pooled_3m_actors_and_reaches_the_source
                 .unwrap()
             })
             .collect();
-        let mut policy = SacPolicy::ensemble("ensemble", actors, ActionSelection::Greedy).unwrap();
-        assert_eq!(policy.members(), 3);
+        let mut policy = SacPolicy::ensemble(name, actors, ActionSelection::Greedy).unwrap();
+        assert_eq!(policy.members(), want.len());
         run_episode(
             &mut env,
             &mut policy,
@@ -230,8 +251,8 @@ fn the_shipped_ensemble_votes_with_three_pooled_3m_actors_and_reaches_the_source
         .unwrap()
     };
     let (a, b) = (run(), run());
-    assert_eq!(a.steps, b.steps);
+    assert_eq!(a.steps, b.steps, "{name}");
     assert_eq!(a.episode_return.to_bits(), b.episode_return.to_bits());
-    assert_eq!(a.outcome, EpisodeOutcome::Success, "{a:?}");
-    assert!(a.final_distance_m < 0.2 + 1e-9, "{a:?}");
+    assert_eq!(a.outcome, EpisodeOutcome::Success, "{name}: {a:?}");
+    assert!(a.final_distance_m < 0.2 + 1e-9, "{name}: {a:?}");
 }
