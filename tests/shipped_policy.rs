@@ -89,9 +89,14 @@ fn run_once(name: &str, mode: GuidanceMode) -> EpisodeSummary {
         ActionSelection::Greedy,
     )
     .unwrap();
+    run_easy_episode(&mut env, &mut policy)
+}
+
+/// The README's easy episode, greedy, with `policy` in `env`.
+fn run_easy_episode(env: &mut GasSearchEnv, policy: &mut SacPolicy) -> EpisodeSummary {
     run_episode(
-        &mut env,
-        &mut policy,
+        env,
+        policy,
         evaluation_seed(SEED_INDEX, EPISODE),
         ("sr-4x4-10", SEED_INDEX, EPISODE),
         &mut |_| {},
@@ -159,8 +164,11 @@ fn shipped_policies_reach_the_source_on_a_fixed_easy_episode_deterministically()
 }
 
 fn check_easy_episode(name: &str, mode: GuidanceMode) {
-    let a = run_once(name, mode);
-    let b = run_once(name, mode);
+    assert_same_success(name, &run_once(name, mode), &run_once(name, mode));
+}
+
+/// Two runs of the easy episode are identical, and they reach the source.
+fn assert_same_success(name: &str, a: &EpisodeSummary, b: &EpisodeSummary) {
     assert_eq!(a.outcome, b.outcome);
     assert_eq!(a.steps, b.steps);
     assert_eq!(a.episode_return.to_bits(), b.episode_return.to_bits());
@@ -241,18 +249,7 @@ fn check_ensemble(name: &str, want: &[&str], mode: GuidanceMode) {
             .collect();
         let mut policy = SacPolicy::ensemble(name, actors, ActionSelection::Greedy).unwrap();
         assert_eq!(policy.members(), want.len());
-        run_episode(
-            &mut env,
-            &mut policy,
-            evaluation_seed(SEED_INDEX, EPISODE),
-            ("sr-4x4-10", SEED_INDEX, EPISODE),
-            &mut |_| {},
-        )
-        .unwrap()
+        run_easy_episode(&mut env, &mut policy)
     };
-    let (a, b) = (run(), run());
-    assert_eq!(a.steps, b.steps, "{name}");
-    assert_eq!(a.episode_return.to_bits(), b.episode_return.to_bits());
-    assert_eq!(a.outcome, EpisodeOutcome::Success, "{name}: {a:?}");
-    assert!(a.final_distance_m < 0.2 + 1e-9, "{name}: {a:?}");
+    assert_same_success(name, &run(), &run());
 }
