@@ -50,7 +50,12 @@ fn policies_dir(name: &str) -> PathBuf {
 /// `dir` if it holds a loadable policy: an actor (`actor.safetensors` and `network.json`) or an
 /// ensemble ([`ENSEMBLE_FILE`]).
 fn policy_if_present(dir: PathBuf) -> Option<PathBuf> {
-    (is_actor_dir(&dir) || dir.join(ENSEMBLE_FILE).is_file()).then_some(dir)
+    is_policy_dir(&dir).then_some(dir)
+}
+
+/// Whether `dir` holds a loadable policy: one actor, or an ensemble ([`ENSEMBLE_FILE`]).
+fn is_policy_dir(dir: &Path) -> bool {
+    is_actor_dir(dir) || dir.join(ENSEMBLE_FILE).is_file()
 }
 
 /// Whether `dir` holds one actor (`actor.safetensors` and `network.json`).
@@ -215,7 +220,7 @@ pub(crate) fn evaluated_actors(run: &Path, from: u64) -> Result<Vec<(u64, PathBu
             .and_then(|n| n.to_str())
             .and_then(|n| n.parse::<u64>().ok());
         match episode {
-            Some(e) if e >= from && (is_actor_dir(&path) || path.join(ENSEMBLE_FILE).is_file()) => {
+            Some(e) if e >= from && is_policy_dir(&path) => {
                 found.push((e, path));
             }
             Some(_) => {}
