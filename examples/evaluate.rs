@@ -49,6 +49,10 @@ struct Args {
     /// LiDAR azimuth columns override (default 1800).
     #[arg(long)]
     lidar_columns: Option<usize>,
+    /// Keep starts the robot cannot leave (the scenes of the tables before session 15; by
+    /// default they are redrawn, gasnav-task's `EpisodeConfig::start_escape_steps`).
+    #[arg(long)]
+    keep_trapped_starts: bool,
     /// The safety shield's settings (`+shield`; not in the paper).
     #[command(flatten)]
     shield: common::ShieldArgs,
@@ -173,6 +177,9 @@ fn main() -> Result<()> {
         }
         if let Some(c) = args.lidar_columns {
             config.lidar.columns = c;
+        }
+        if args.keep_trapped_starts {
+            config.episode.start_escape_steps = 0;
         }
         if let Some(p) = &plume {
             config.plume = p.clone();

@@ -55,6 +55,10 @@ struct Args {
     /// LiDAR azimuth columns override (the tables use 360).
     #[arg(long, default_value_t = 360)]
     lidar_columns: usize,
+    /// Keep starts the robot cannot leave (the scenes of the selections before session 15,
+    /// whose scores docs/training.md quotes; by default they are redrawn).
+    #[arg(long)]
+    keep_trapped_starts: bool,
     /// Output directory.
     #[arg(long, default_value = "out/select")]
     out: PathBuf,
@@ -138,6 +142,9 @@ fn main() -> Result<()> {
         for preset in &presets {
             let mut config = preset.config(TableMode::GasSearch);
             config.lidar.columns = args.lidar_columns;
+            if args.keep_trapped_starts {
+                config.episode.start_escape_steps = 0;
+            }
             let config = common::method_config(&args.method, config, Some(dir))?;
             let result = evaluate(
                 &config,

@@ -47,8 +47,8 @@ use gasnav::sac::{
 use gasnav::sim::Action;
 use gasnav::task::{
     EpisodeOutcome, EvaluationConfig, FootprintGuard, GasSearchEnv, GuidanceMode, Policy,
-    PolicyInput, Preset, RewardGoal, SacPolicy, SeedRole, SensorNoiseConfig, Shielded, TableMode,
-    TaskConfig, TaskError, evaluate, training_seed,
+    PolicyInput, Preset, RewardGoal, START_ESCAPE_STEPS, SacPolicy, SeedRole, SensorNoiseConfig,
+    Shielded, TableMode, TaskConfig, TaskError, evaluate, training_seed,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
@@ -167,6 +167,12 @@ struct TrainConfig {
     /// true source; e.g. `kind = "oracle_ahead"` caps the goal 1 m toward the source, the look
     /// of the pooled expert's K (not in the paper).
     phase1_expert: Option<ExpertConfig>,
+    /// A start the robot cannot leave within this many control steps is redrawn, in every
+    /// phase and in the periodic evaluations (gasnav-task's `EpisodeConfig::start_escape_steps`;
+    /// not in the paper; 0 = keep every start). A file without the key keeps every start, as
+    /// every run before session 15 did, so that its run reproduces; new runs redraw.
+    #[serde(default)]
+    start_escape_steps: u32,
     /// Evaluate the greedy actor every this many training episodes (0 = never).
     eval_every_episodes: u64,
     /// Independent held-out seeds per periodic evaluation (count).
@@ -211,6 +217,7 @@ impl Default for TrainConfig {
             sensor_noise: None,
             expert: None,
             phase1_expert: None,
+            start_escape_steps: START_ESCAPE_STEPS,
             eval_every_episodes: 100,
             eval_seeds: 2,
             eval_episodes: 25,
@@ -361,6 +368,10 @@ struct Args {
     /// Keep every evaluated actor under `<out>/evaluated/<episode>/`.
     #[arg(long)]
     keep_evaluated_actors: bool,
+    /// Redraw starts the robot cannot leave within this many control steps (0 = keep every
+    /// start; default 30, or the config file's value, 0 in files from before session 15).
+    #[arg(long)]
+    start_escape_steps: Option<u32>,
     /// Checkpoint interval, s.
     #[arg(long)]
     checkpoint_every_s: Option<f64>,
@@ -429,6 +440,7 @@ impl Args {
         set!(self.eval_seeds => c.eval_seeds);
         set!(self.eval_episodes => c.eval_episodes);
         c.keep_evaluated_actors |= self.keep_evaluated_actors;
+        set!(self.start_escape_steps => c.start_escape_steps);
         set!(self.checkpoint_every_s => c.checkpoint_every_s);
         set!(self.time_limit_min => c.time_limit_min);
         c.network = self.network.or(c.network);
@@ -524,6 +536,7 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
         if let Some(r) = c.success_reward {
             t.episode.success_reward = r;
         }
+        t.episode.start_escape_steps = c.start_escape_steps;
         if let Some(g) = c.reward_goal {
             t.guidance.reward_goal = g;
         }

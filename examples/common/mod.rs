@@ -257,6 +257,10 @@ pub(crate) struct ShieldArgs {
     /// 5; the shield and Tradition).
     #[arg(long)]
     no_step_fallback: bool,
+    /// When parked, do not search a few steps ahead for a way out before the step fallback (the
+    /// shield and Tradition of sessions 5–14).
+    #[arg(long)]
+    no_escape_plan: bool,
 }
 
 impl ShieldArgs {
@@ -269,6 +273,9 @@ impl ShieldArgs {
             .shield_fallback_margin_m
             .unwrap_or(shield.fallback_margin_m);
         config.vfh.step_fallback &= !self.no_step_fallback;
+        if self.no_escape_plan {
+            config.vfh.escape_plan_steps = 0;
+        }
     }
 }
 

@@ -1,10 +1,11 @@
-//! Criterion benchmarks: LiDAR casters per full 16 x 1800 scan, clearance, world step, scene generation.
+//! Criterion benchmarks: LiDAR casters per full 16 x 1800 scan, clearance, world step, scene
+//! generation, the start escape check.
 #![allow(clippy::unwrap_used, reason = "benchmark setup")]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use gasnav_sim::{
-    Action, FastCaster, LidarCaster, LidarConfig, LidarScan, ParryCaster, RobotModel, Scene,
-    SceneConfig, World, WorldConfig, scan_with,
+    Action, EscapeCheck, FastCaster, LidarCaster, LidarConfig, LidarScan, Obstacle, ObstacleKind,
+    ParryCaster, Pose2, RobotModel, Room, Scene, SceneConfig, World, WorldConfig, scan_with,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -115,6 +116,36 @@ fn generation(c: &mut Criterion) {
     }
 }
 
+/// The start escape check: an open start (one full-circle test), a wall alongside (a short
+/// search) and a pocket with no way out (the whole bounded search).
+fn escape(c: &mut Criterion) {
+    let robot = RobotModel::burger().unwrap();
+    let check = EscapeCheck::new(&robot, &WorldConfig::default(), 30).unwrap();
+    let room = Room::new(4.0, 4.0, 2.5).unwrap();
+    let wall = |x: f64, y: f64, sx: f64, sy: f64| {
+        Obstacle::new_box(ObstacleKind::WoodenBox, Pose2::new(x, y, 0.0), sx, sy, 0.3).unwrap()
+    };
+    let fp = robot.footprint;
+    let gap = 0.02;
+    let pocket = vec![
+        wall(fp.max_x_m + gap + 0.1, 0.0, 0.2, 1.0),
+        wall(fp.min_x_m - gap - 0.1, 0.0, 0.2, 1.0),
+        wall(0.0, fp.max_y_m + gap + 0.1, 0.4, 0.2),
+        wall(0.0, fp.min_y_m - gap - 0.1, 0.4, 0.2),
+    ];
+    let alongside = vec![wall(0.0, fp.min_y_m - 0.02 - 0.1, 3.0, 0.2)];
+    let start = Pose2::new(0.0, 0.0, 0.0);
+    for (name, obstacles) in [
+        ("open", Vec::new()),
+        ("wall_alongside", alongside),
+        ("pocket", pocket),
+    ] {
+        c.bench_function(&format!("escape_check/{name}"), |b| {
+            b.iter(|| check.can_leave(&room, black_box(&obstacles), &start));
+        });
+    }
+}
+
 /// Process CPU seconds (user + system) from /proc/self/stat (Linux; clock ticks of 10 ms).
 fn cpu_seconds() -> Option<f64> {
     let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
@@ -188,5 +219,5 @@ fn cpu_per_call(mut f: impl FnMut()) -> Option<(f64, u32)> {
     }
 }
 
-criterion_group!(benches, cpu_probe, casters, queries, generation);
+criterion_group!(benches, cpu_probe, casters, queries, generation, escape);
 criterion_main!(benches);

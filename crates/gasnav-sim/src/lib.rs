@@ -6,6 +6,7 @@
 //! - [`Pose2`], [`integrate_unicycle`], [`BodyVelocity`]: differential drive.
 //! - [`Obstacle`], [`ObstacleShape`], [`Motion`], [`Room`]: upright prisms, static or moving.
 //! - [`Scene`], [`SceneConfig`], [`SceneKind`]: the paper's S_r, S_d, S_c, S_m generators.
+//! - [`EscapeCheck`]: whether the robot can leave a start pose (no reversing, pivoting turns).
 //! - [`World`], [`WorldConfig`], [`StepReport`]: stepping, clearance, contact, occupancy.
 //! - [`LidarConfig`], [`LidarScan`], [`LidarCaster`], [`FastCaster`], [`ParryCaster`]: VLP-16 casting.
 //! - [`OccupancyGrid`]: rasterised occupancy and free-path checks.
@@ -16,6 +17,7 @@
 mod action;
 mod drive;
 mod error;
+mod escape;
 mod fast_caster;
 mod geometry;
 mod grid;
@@ -30,6 +32,7 @@ mod world;
 pub use action::{Action, WheelSpeeds};
 pub use drive::{BodyVelocity, integrate_unicycle};
 pub use error::{Result, SimError};
+pub use escape::{EscapeCheck, LEAVE_DISTANCE_M, MAX_POSES};
 pub use fast_caster::FastCaster;
 pub use grid::OccupancyGrid;
 pub use lidar::{LidarCaster, LidarConfig, LidarScan, scan_with};

@@ -250,6 +250,22 @@ impl Scene {
     /// [`SimError::InvalidConfig`] for a bad config; [`SimError::SceneGeneration`] when the request
     /// cannot be met within the attempt budget (too many or too large obstacles, no free path).
     pub fn generate(config: &SceneConfig, seed: u64) -> Result<Self> {
+        Self::generate_with(config, seed, |_, _, _| true)
+    }
+
+    /// As [`Scene::generate`], but a start is kept only if `accept_start(room, obstacles,
+    /// start)` holds; a rejected one is redrawn like a start without a free path (e.g. with
+    /// [`EscapeCheck::can_leave`](crate::EscapeCheck::can_leave), which needs the robot). The
+    /// predicate is asked only about starts that pass every other check, so a seed whose first
+    /// such start is accepted gives exactly the scene of [`Scene::generate`].
+    ///
+    /// # Errors
+    /// As [`Scene::generate`].
+    pub fn generate_with(
+        config: &SceneConfig,
+        seed: u64,
+        mut accept_start: impl FnMut(&Room, &[Obstacle], &Pose2) -> bool,
+    ) -> Result<Self> {
         config.validate()?;
         let room = Room::new(
             config.room_size_x_m,
@@ -301,7 +317,8 @@ impl Scene {
                 last_reason = "no free cell for the robot".into();
                 continue;
             }
-            match draw_endpoints(config, &grid, &free, &obstacles, &mut rng) {
+            let mut accept = |start: &Pose2| accept_start(&room, &obstacles, start);
+            match draw_endpoints(config, &grid, &free, &obstacles, &mut rng, &mut accept) {
                 Some((start, source)) => {
                     return Ok(Self {
                         kind: config.kind,
@@ -312,8 +329,9 @@ impl Scene {
                     });
                 }
                 None => {
-                    last_reason =
-                        "no start/source pair with a free path and the minimum separation".into()
+                    last_reason = "no start/source pair with a free path, the minimum \
+                                   separation and an accepted start"
+                        .into()
                 }
             }
         }
@@ -426,6 +444,7 @@ fn draw_endpoints(
     free: &[(usize, usize)],
     obstacles: &[Obstacle],
     rng: &mut ChaCha8Rng,
+    accept_start: &mut dyn FnMut(&Pose2) -> bool,
 ) -> Option<(Pose2, Point2<f64>)> {
     let pick = |rng: &mut ChaCha8Rng| {
         free.get(rng.random_range(0..free.len()))
@@ -445,7 +464,10 @@ fn draw_endpoints(
             continue;
         }
         if grid.connected(&start, &source) {
-            return Some((Pose2::new(start.x, start.y, yaw), source));
+            let start = Pose2::new(start.x, start.y, yaw);
+            if accept_start(&start) {
+                return Some((start, source));
+            }
         }
     }
     None
@@ -454,6 +476,32 @@ fn draw_endpoints(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn generate_with_redraws_only_the_rejected_start() {
+        let cfg = SceneConfig::random(4.0, 30);
+        for seed in 0..20 {
+            let plain = Scene::generate(&cfg, seed).unwrap();
+            assert_eq!(
+                Scene::generate_with(&cfg, seed, |_, _, _| true).unwrap(),
+                plain
+            );
+            let first = plain.start;
+            let mut asked = 0;
+            let redrawn = Scene::generate_with(&cfg, seed, |room, obstacles, start| {
+                asked += 1;
+                assert_eq!((room, obstacles), (&plain.room, plain.obstacles.as_slice()));
+                *start != first
+            })
+            .unwrap();
+            assert_ne!(redrawn.start, first);
+            assert!(asked >= 2);
+            assert_eq!(redrawn.obstacles, plain.obstacles);
+        }
+        // A predicate that accepts nothing exhausts the budget with a clear error.
+        let err = Scene::generate_with(&cfg, 1, |_, _, _| false).unwrap_err();
+        assert!(matches!(err, SimError::SceneGeneration { .. }), "{err}");
+    }
 
     #[test]
     fn impossible_request_is_an_error() {

@@ -220,7 +220,17 @@ pub struct EpisodeConfig {
     /// nothing for it beyond r_goal of a local goal there; 0 = the paper). A training knob: SNR,
     /// CR and NT do not depend on it.
     pub success_reward: f64,
+    /// A start the robot cannot leave within this many control steps (gasnav-sim's
+    /// [`EscapeCheck`](gasnav_sim::EscapeCheck): it cannot reverse and pivots about a wheel) is
+    /// redrawn when the scene is generated (count; 0 = keep every start, the scenes before
+    /// session 15, docs/decisions.md "Starts the robot cannot leave"). Not in the paper, whose
+    /// 100 % on S_r 4x4/10 implies starts that can be left.
+    pub start_escape_steps: u32,
 }
+
+/// [`EpisodeConfig::start_escape_steps`]'s default: 15 s of search, twice the time a turn
+/// needs to sweep a half circle.
+pub const START_ESCAPE_STEPS: u32 = 30;
 
 impl Default for EpisodeConfig {
     fn default() -> Self {
@@ -228,6 +238,7 @@ impl Default for EpisodeConfig {
             max_steps: 200,
             success_radius_m: 0.2,
             success_reward: 0.0,
+            start_escape_steps: START_ESCAPE_STEPS,
         }
     }
 }

@@ -39,7 +39,9 @@ use gasnav_plume::{
 };
 use gasnav_reward::{Reward, RewardInput};
 use gasnav_sac::{Environment, ObservationSpec, StepOutcome};
-use gasnav_sim::{Action, FastCaster, LidarScan, Pose2, RobotModel, Scene, World, scan_with};
+use gasnav_sim::{
+    Action, EscapeCheck, FastCaster, LidarScan, Pose2, RobotModel, Scene, World, scan_with,
+};
 use nalgebra::{Isometry3, Point2, Point3, Vector2};
 use rand_chacha::ChaCha8Rng;
 
@@ -110,6 +112,8 @@ pub struct GasSearchEnv {
     raw_values: Vec<f64>,
     info: StepInfo,
     seed_role: SeedRole,
+    /// Redraws starts the robot cannot leave (`None` when `episode.start_escape_steps` is 0).
+    escape: Option<EscapeCheck>,
     episode: Option<Episode>,
 }
 
@@ -181,6 +185,10 @@ impl GasSearchEnv {
             width: config.image.range.columns,
             history: config.image.history,
         };
+        let escape = match config.episode.start_escape_steps {
+            0 => None,
+            steps => Some(EscapeCheck::new(&robot, &config.world, steps as usize)?),
+        };
         let n = config.sensors.count;
         Ok(Self {
             frame: vec![0.0; spec.frame_len()],
@@ -190,6 +198,7 @@ impl GasSearchEnv {
             raw_values: Vec::with_capacity(n),
             info: StepInfo::empty(),
             seed_role: SeedRole::Any,
+            escape,
             episode: None,
             caster: FastCaster::new(),
             config,
@@ -468,7 +477,12 @@ impl GasSearchEnv {
     fn reset_inner(&mut self, seed: u64) -> Result<()> {
         let seed = self.seed_role.apply(seed);
         self.episode = None;
-        let scene = Scene::generate(&self.config.scene, component_seed(seed, Component::Scene))?;
+        let scene_seed = component_seed(seed, Component::Scene);
+        let escape = self.escape.as_ref();
+        let scene =
+            Scene::generate_with(&self.config.scene, scene_seed, |room, obstacles, start| {
+                escape.is_none_or(|check| check.can_leave(room, obstacles, start))
+            })?;
         let world = World::new(self.robot.clone(), scene.clone(), self.config.world.clone())?;
         let field = self.build_field(&world, &scene, seed)?;
         let room = world.room();

@@ -23,7 +23,8 @@ mod vfh;
 
 pub use config::{
     DEFAULT_GFOA_MIN_STEP_M, EpisodeConfig, GridModelConfig, GuidanceMode, ImageConfig,
-    PlumeModelConfig, RewardGoal, SensorNoiseConfig, TaskConfig, TaskGuidanceConfig,
+    PlumeModelConfig, RewardGoal, START_ESCAPE_STEPS, SensorNoiseConfig, TaskConfig,
+    TaskGuidanceConfig,
 };
 pub use env::{GasSearchEnv, SeedRole};
 pub use episode_csv::{EPISODE_CSV_HEADER, episodes_from_csv, episodes_to_csv, write_episodes_csv};
@@ -40,7 +41,9 @@ pub use preset::{
 pub use sac_policy::SacPolicy;
 pub use scan_memory::{PREDICTION_SPACING_M, ShieldConfig};
 pub use seeds::{evaluation_seed, is_evaluation_seed, training_seed};
-pub use shield::{FootprintGuard, STEP_FALLBACK_MARGIN_M, Shielded};
+pub use shield::{
+    ESCAPE_PLAN_DISTANCE_M, ESCAPE_PLAN_MAX_POSES, FootprintGuard, STEP_FALLBACK_MARGIN_M, Shielded,
+};
 pub use table::{RowLabel, table_ii, table_iii};
 pub use tradition::TraditionPolicy;
 pub use vec_env::VecEnv;

@@ -14,8 +14,9 @@
 //! lets a learned policy be compared with and without one (docs/decisions.md): the shield takes
 //! the wrapped policy's ranking of the four actions ([`Policy::rank`]) and executes the first
 //! that is safe with the margin, else the first that is safe with a 5 mm margin, else with
-//! none, else, after four parked decisions, the first turn whose next step alone is clear (the
-//! step fallback, [`FootprintGuard::first_safe`]), else `Stop`. `Stop` is tried only when the
+//! none, else, after four parked decisions, the first action of the shortest plan of a few
+//! steps out of the pocket (the planned escape), else the first turn whose next step alone is
+//! clear (the step fallback, [`FootprintGuard::first_safe`]), else `Stop`. `Stop` is tried only when the
 //! policy itself chose it. The shield's check
 //! also sees what its [`ShieldConfig`] remembers between scans (moving obstacles extrapolated,
 //! low ones below the lowest beam; `scan_memory.rs`); Tradition's sees the current scan
@@ -27,6 +28,7 @@ use crate::scan_memory::{LidarView, ScanMemory, ShieldConfig};
 use crate::vfh::VfhConfig;
 use gasnav_sim::{Action, BodyVelocity, Pose2, RobotModel, integrate_unicycle};
 use nalgebra::{Point2, Point3, Vector3};
+use std::collections::{HashSet, VecDeque};
 
 /// Largest wheel speed of the four actions, rad/s (`Forward`'s 5 rad/s per wheel).
 const MAX_WHEEL_SPEED_RAD_S: f64 = 5.0;
@@ -35,6 +37,28 @@ const MAX_WHEEL_SPEED_RAD_S: f64 = 5.0;
 /// a surface every few millimetres, and a pivot that clears the samples by less can touch the
 /// surface between them.
 pub const STEP_FALLBACK_MARGIN_M: f64 = 0.005;
+
+/// Most poses one escape-plan search visits ([`FootprintGuard::first_safe`]'s planned escape).
+pub const ESCAPE_PLAN_MAX_POSES: usize = 2_000;
+
+/// Distance from the parked pose at which an escape plan has left the pocket, m.
+pub const ESCAPE_PLAN_DISTANCE_M: f64 = 0.25;
+
+/// Lattice on which the escape-plan search merges visited poses: position (m), yaw (rad).
+const PLAN_MERGE_POSITION_M: f64 = 0.01;
+const PLAN_MERGE_YAW_RAD: f64 = 3.0 * std::f64::consts::PI / 180.0;
+
+/// The moving actions.
+const MOVING: [Action; 3] = [Action::Forward, Action::TurnLeft, Action::TurnRight];
+
+/// The lattice cell of `pose` on which the escape-plan search merges poses.
+fn merge_key(pose: &Pose2) -> (i64, i64, i64) {
+    (
+        (pose.x_m / PLAN_MERGE_POSITION_M).round() as i64,
+        (pose.y_m / PLAN_MERGE_POSITION_M).round() as i64,
+        (pose.yaw_rad / PLAN_MERGE_YAW_RAD).round() as i64,
+    )
+}
 
 /// Checked poses per second of look-ahead in the swept-footprint check.
 const SWEEP_STEPS_PER_S: f64 = 12.0;
@@ -330,7 +354,8 @@ impl FootprintGuard {
     /// The first of `candidates` that is safe with the margin, else the first that is safe
     /// with [`ShieldConfig::fallback_margin_m`], else the first that is safe with none (a robot
     /// parked next to a box must still be able to turn away), else (with
-    /// [`VfhConfig::step_fallback`]) the first turn whose next step alone is clear
+    /// [`VfhConfig::step_fallback`]) the first action of the shortest escape plan
+    /// ([`VfhConfig::escape_plan_steps`]), else the first turn whose next step alone is clear
     /// ([`FootprintGuard::is_step_clear`]), else `Stop`.
     ///
     /// The step fallback is for a robot boxed in so tightly that no turn can sweep its escape
@@ -338,6 +363,9 @@ impl FootprintGuard {
     /// episode times out (docs/decisions.md, "Trapped robots"). It waits
     /// [`VfhConfig::step_fallback_wait_steps`] parked decisions first, and it never drives
     /// forward, which would take the robot deeper into the pocket without the escape check.
+    /// The step fallback alone can also pivot the robot deeper into a pocket (each pivot moves
+    /// it, and the other turn pivots about the other wheel, so it does not undo the first); the
+    /// planned escape looks a few steps ahead for a pose where the full check passes again.
     #[must_use = "the action to execute"]
     pub fn first_safe(&mut self, candidates: &[Action], robot: &RobotModel) -> Action {
         let margins = [
@@ -354,12 +382,70 @@ impl FootprintGuard {
         if !(self.config.step_fallback && waited) {
             return Action::Stop;
         }
+        if let Some(first) = self.plan_escape(candidates, robot) {
+            return first;
+        }
         candidates
             .iter()
             .copied()
             .filter(|&a| matches!(a, Action::TurnLeft | Action::TurnRight))
             .find(|&a| self.is_step_clear(a, robot))
             .unwrap_or(Action::Stop)
+    }
+
+    /// The first action of the shortest sequence of at most [`VfhConfig::escape_plan_steps`]
+    /// moving actions whose every control period is clear of the near points by
+    /// [`STEP_FALLBACK_MARGIN_M`] and that ends where some action passes the full check
+    /// ([`FootprintGuard::is_safe`] with the margin), if there is one. A breadth-first search
+    /// in the decision's frame over the scan it has seen: the actions are tried in the order of
+    /// `candidates` (so equally short plans follow the caller's preference), poses are merged
+    /// on a 1 cm x 1 cm x 3 degree lattice, and at most [`ESCAPE_PLAN_MAX_POSES`] are visited.
+    /// Points beyond [`FootprintGuard::reach_m`] are not seen, so a plan is replanned at every
+    /// decision from the new scan.
+    fn plan_escape(&self, candidates: &[Action], robot: &RobotModel) -> Option<Action> {
+        let c = &self.config;
+        let depth_limit = c.escape_plan_steps as usize;
+        if depth_limit == 0 {
+            return None;
+        }
+        let moves: Vec<(Action, BodyVelocity)> = candidates
+            .iter()
+            .copied()
+            .filter(|&a| a != Action::Stop)
+            .map(|a| (a, BodyVelocity::from_wheels(robot, a.wheel_speeds())))
+            .collect();
+        let origin = Pose2::new(0.0, 0.0, 0.0);
+        let mut seen = HashSet::from([merge_key(&origin)]);
+        let mut queue = VecDeque::from([(origin, 0usize, Action::Stop)]);
+        while let Some((pose, depth, first)) = queue.pop_front() {
+            for &(action, vel) in &moves {
+                if !self.sweep_clear(
+                    robot,
+                    &pose,
+                    action,
+                    c.safety_horizon_s,
+                    STEP_FALLBACK_MARGIN_M,
+                ) {
+                    continue;
+                }
+                let first = if depth == 0 { action } else { first };
+                let next = integrate_unicycle(&pose, vel, c.safety_horizon_s);
+                if next.position().coords.norm() >= ESCAPE_PLAN_DISTANCE_M
+                    || MOVING
+                        .iter()
+                        .any(|&a| self.is_safe_at(&next, a, robot, 0.0))
+                {
+                    return Some(first);
+                }
+                if depth + 1 < depth_limit
+                    && seen.len() < ESCAPE_PLAN_MAX_POSES
+                    && seen.insert(merge_key(&next))
+                {
+                    queue.push_back((next, depth + 1, first));
+                }
+            }
+        }
+        None
     }
 
     /// `true` when one control step of `action` (its `safety_horizon_s` sweep, no look-ahead
@@ -432,27 +518,32 @@ impl FootprintGuard {
     /// where it ends (the robot cannot reverse, so it must not drive into a pocket).
     #[must_use]
     pub fn is_safe(&self, action: Action, robot: &RobotModel, m: f64) -> bool {
+        self.is_safe_at(&Pose2::new(0.0, 0.0, 0.0), action, robot, m)
+    }
+
+    /// [`FootprintGuard::is_safe`] for the robot at `start` (the decision's frame) instead of
+    /// where it is.
+    fn is_safe_at(&self, start: &Pose2, action: Action, robot: &RobotModel, m: f64) -> bool {
         let c = &self.config;
-        let start = Pose2::new(0.0, 0.0, 0.0);
         if action == Action::Stop {
-            return self.sweep_clear(robot, &start, action, 0.0, m);
+            return self.sweep_clear(robot, start, action, 0.0, m);
         }
         if action != Action::Forward {
             // A turn must also be continuable: the same arc for `escape_turn_s` more.
-            return self.sweep_clear(robot, &start, action, c.safety_horizon_s, m)
+            return self.sweep_clear(robot, start, action, c.safety_horizon_s, m)
                 && self.sweep_clear(
                     robot,
-                    &start,
+                    start,
                     action,
                     c.safety_horizon_s + c.escape_turn_s,
                     0.0,
                 );
         }
-        if !self.sweep_clear(robot, &start, action, c.forward_horizon_s, m) {
+        if !self.sweep_clear(robot, start, action, c.forward_horizon_s, m) {
             return false;
         }
         let vel = BodyVelocity::from_wheels(robot, action.wheel_speeds());
-        let end = integrate_unicycle(&start, vel, c.safety_horizon_s);
+        let end = integrate_unicycle(start, vel, c.safety_horizon_s);
         [Action::TurnLeft, Action::TurnRight]
             .into_iter()
             .any(|turn| self.sweep_clear(robot, &end, turn, c.escape_turn_s, 0.0))
@@ -560,6 +651,7 @@ mod tests {
     use crate::policy::GreedyPolicy;
     use crate::preset::preset_config;
     use crate::test_support::{input, wall};
+    use nalgebra::Isometry3;
 
     /// Always asks for `first`, then index order.
     struct Fixed(Action);
@@ -851,6 +943,109 @@ mod tests {
             observed(&before, &scan).first_safe(&[TurnRight, Forward, TurnLeft], &robot),
             Stop
         );
+    }
+
+    /// `world` (base-frame points of the decision at the origin, as LiDAR points of
+    /// `mount`) seen from `pose`.
+    fn seen_from(world: &[Point3<f32>], pose: &Pose2, mount: &Isometry3<f64>) -> Vec<Point3<f32>> {
+        let t = mount.translation.vector;
+        let (s, c) = pose.yaw_rad.sin_cos();
+        world
+            .iter()
+            .map(|p| {
+                let (wx, wy) = (
+                    f64::from(p.x) + t.x - pose.x_m,
+                    f64::from(p.y) + t.y - pose.y_m,
+                );
+                let (bx, by) = (c * wx + s * wy, -s * wx + c * wy);
+                Point3::new((bx - t.x) as f32, (by - t.y) as f32, p.z)
+            })
+            .collect()
+    }
+
+    /// A robot parked in a corner: a wall 9 cm ahead across its right half and beyond, another
+    /// 5 cm to its right. Nothing passes the full check, and the caller prefers the right
+    /// turn, which the step fallback takes; the planned escape finds the way out to the left.
+    #[test]
+    fn a_parked_robot_follows_a_planned_escape_out_of_a_corner() {
+        use Action::{Forward, TurnLeft, TurnRight};
+        let robot = RobotModel::burger().unwrap();
+        let mount = robot.lidar_mount;
+        let info = StepInfo::empty();
+        let t = mount.translation.vector;
+        let f = robot.footprint;
+        let at = |x: f64, y: f64, z: f32| {
+            Point3::new((x - t.x) as f32, (y - t.y) as f32, z - t.z as f32)
+        };
+        let mut world = Vec::new();
+        for i in 0..=110 {
+            let y = -0.6 + f64::from(i) * 0.005;
+            world.extend([0.1_f32, 0.2].map(|z| at(f.max_x_m + 0.09, y, z)));
+        }
+        for i in 0..=240 {
+            let x = -0.6 + f64::from(i) * 0.005;
+            world.extend([0.1_f32, 0.2].map(|z| at(x, f.min_y_m - 0.05, z)));
+        }
+        let prefer_right = [Forward, TurnRight, TurnLeft];
+        let no_wait = VfhConfig {
+            step_fallback_wait_steps: 0,
+            ..VfhConfig::default()
+        };
+        let observed = |config: &VfhConfig, pose: &Pose2| {
+            let mut guard = FootprintGuard::new(config).unwrap();
+            guard.observe(&input(
+                &info,
+                &seen_from(&world, pose, &mount),
+                &mount,
+                &robot,
+            ));
+            guard
+        };
+        let origin = Pose2::new(0.0, 0.0, 0.0);
+        let guard = observed(&no_wait, &origin);
+        for a in MOVING {
+            assert!(
+                !guard.is_safe(a, &robot, 0.0),
+                "{a:?} passes the full check"
+            );
+        }
+        assert_eq!(guard.plan_escape(&prefer_right, &robot), Some(TurnLeft));
+        // Without the search, the step fallback takes the preferred turn, toward the wall.
+        let without = VfhConfig {
+            escape_plan_steps: 0,
+            ..no_wait.clone()
+        };
+        assert_eq!(
+            observed(&without, &origin).first_safe(&prefer_right, &robot),
+            TurnRight
+        );
+        // Following the shield's answers (a new scan every step) leaves the corner within the
+        // plan's few steps: some action passes the full check again.
+        let mut pose = origin;
+        let mut left = false;
+        for _ in 0..no_wait.escape_plan_steps {
+            let mut guard = observed(&no_wait, &pose);
+            if MOVING.iter().any(|&a| guard.is_safe(a, &robot, 0.0)) {
+                left = true;
+                break;
+            }
+            let a = guard.first_safe(&prefer_right, &robot);
+            assert!(guard.is_step_clear(a, &robot), "{a:?}");
+            let vel = BodyVelocity::from_wheels(&robot, a.wheel_speeds());
+            pose = integrate_unicycle(&pose, vel, no_wait.safety_horizon_s);
+        }
+        assert!(left, "still parked at {pose:?}");
+        // A closed pocket has no plan, and the search is bounded.
+        let mut closed = world.clone();
+        for i in 0..=240 {
+            let v = -0.6 + f64::from(i) * 0.005;
+            closed.extend([0.1_f32, 0.2].map(|z| at(f.max_x_m + 0.03, v, z)));
+            closed.extend([0.1_f32, 0.2].map(|z| at(v, f.max_y_m + 0.02, z)));
+            closed.extend([0.1_f32, 0.2].map(|z| at(f.min_x_m - 0.02, v, z)));
+        }
+        let mut guard = FootprintGuard::new(&no_wait).unwrap();
+        guard.observe(&input(&info, &closed, &mount, &robot));
+        assert_eq!(guard.plan_escape(&prefer_right, &robot), None);
     }
 
     #[test]

@@ -83,6 +83,13 @@ pub struct VfhConfig {
     /// fallback turns (count; 4 = 2 s): a box driving past unblocks a waiting robot by itself,
     /// and a robot that turns instead can turn into it.
     pub step_fallback_wait_steps: u32,
+    /// When the robot has waited `step_fallback_wait_steps` parked decisions, search this many
+    /// control periods deep for a sequence of moving actions (each step clear of the scan by
+    /// [`STEP_FALLBACK_MARGIN_M`](crate::STEP_FALLBACK_MARGIN_M)) to a pose where an action
+    /// passes the full check, and take its first action, before the step fallback (not in the
+    /// paper; docs/decisions.md, "Planned escape"; count, 0 = no search, the shield of
+    /// sessions 5–14).
+    pub escape_plan_steps: u32,
 }
 
 impl Default for VfhConfig {
@@ -107,6 +114,7 @@ impl Default for VfhConfig {
             escape_turn_s: 3.0,
             step_fallback: true,
             step_fallback_wait_steps: 4,
+            escape_plan_steps: 6,
         }
     }
 }

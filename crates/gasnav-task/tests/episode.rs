@@ -421,3 +421,44 @@ fn sensor_noise_is_seeded_non_negative_and_off_by_default() {
         }
     }
 }
+
+/// Test episode 1 of seed index 1 on S_r 4x4/30 starts, on the old scenes, in a pocket that no
+/// sequence of actions leaves (the robot cannot reverse and pivots about a wheel; it parks
+/// there for 200 steps behind the shield). With `start_escape_steps` (the default) that start
+/// is redrawn and the rest of the scene is kept; with 0 it is the old scene.
+#[test]
+fn a_start_the_robot_cannot_leave_is_redrawn() {
+    use gasnav_sim::EscapeCheck;
+    use gasnav_task::{START_ESCAPE_STEPS, evaluation_seed, preset_config};
+    let seed = evaluation_seed(1, 1);
+    let mut kept = preset_config("sr-4x4-30").unwrap();
+    kept.episode.start_escape_steps = 0;
+    let redrawn = preset_config("sr-4x4-30").unwrap();
+    assert_eq!(redrawn.episode.start_escape_steps, START_ESCAPE_STEPS);
+    let mut old = GasSearchEnv::new(kept).unwrap();
+    let mut new = GasSearchEnv::new(redrawn).unwrap();
+    old.reset(seed).unwrap();
+    new.reset(seed).unwrap();
+    let (old_world, new_world) = (old.world().unwrap(), new.world().unwrap());
+    let check = EscapeCheck::new(
+        old_world.robot(),
+        old_world.config(),
+        START_ESCAPE_STEPS as usize,
+    )
+    .unwrap();
+    let leaves = |w: &gasnav_sim::World| check.can_leave(w.room(), w.obstacles(), &w.pose());
+    assert!(!leaves(old_world), "{:?}", old_world.pose());
+    assert!(leaves(new_world), "{:?}", new_world.pose());
+    assert_ne!(old_world.pose(), new_world.pose());
+    assert_eq!(old_world.obstacles(), new_world.obstacles());
+    // Every other scene is the old one, bit for bit: episode 0 starts where it always did.
+    for e in [0, 2] {
+        old.reset(evaluation_seed(1, e)).unwrap();
+        new.reset(evaluation_seed(1, e)).unwrap();
+        assert_eq!(
+            old.world().unwrap().pose(),
+            new.world().unwrap().pose(),
+            "episode {e}"
+        );
+    }
+}
