@@ -4,7 +4,8 @@
 //! `policies/pooled-3m-dynamic/`, the weight average of a run with Stop charged in
 //! `policies/pooled-3m-wait-avg/`, the Raw Data baseline in `policies/raw/`, the
 //! expert-and-raw ablation in `policies/expert-raw/`, and the ensembles of three actors in
-//! `policies/pooled-3m-ensemble/` and `policies/raw-3m-ensemble/`, load with the public API
+//! `policies/pooled-3m-ensemble/`, `policies/pooled-3m-wait-ensemble/` (what `search` runs) and
+//! `policies/raw-3m-ensemble/`, load with the public API
 //! (gasnav-sac's `load_actor` through gasnav-task's `SacPolicy`), match their recorded tasks'
 //! frame shape, and drive a fixed easy episode (S_r 4x4/10; the policy's own expert, raw
 //! concentrations or both; the policy's own image settings) deterministically to the source.
@@ -205,6 +206,15 @@ fn the_shipped_ensembles_vote_with_their_members_and_reach_the_source() {
     check_ensemble(
         "pooled-3m-ensemble",
         &["pooled-3m", "pooled-3m-dynamic", "pooled-3m-wait-avg"],
+        GuidanceMode::Expert,
+    );
+    check_ensemble(
+        "pooled-3m-wait-ensemble",
+        &[
+            "pooled-3m-wait-avg",
+            "pooled-3m-wait-ensemble/66-wait-avg",
+            "pooled-3m-wait-ensemble/67-wait-avg",
+        ],
         GuidanceMode::Expert,
     );
     check_ensemble(
