@@ -228,8 +228,8 @@ pub struct EpisodeConfig {
     pub start_escape_steps: u32,
 }
 
-/// [`EpisodeConfig::start_escape_steps`]'s default: 15 s of search, twice the time a turn
-/// needs to sweep a half circle.
+/// [`EpisodeConfig::start_escape_steps`]'s default: 15 s of search, more than a turn needs to
+/// sweep a full circle (12.2 s for the Burger).
 pub const START_ESCAPE_STEPS: u32 = 30;
 
 impl Default for EpisodeConfig {

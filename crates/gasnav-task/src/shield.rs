@@ -16,8 +16,8 @@
 //! that is safe with the margin, else the first that is safe with a 5 mm margin, else with
 //! none, else, after four parked decisions, the first action of the shortest plan of a few
 //! steps out of the pocket (the planned escape), else the first turn whose next step alone is
-//! clear (the step fallback, [`FootprintGuard::first_safe`]), else `Stop`. `Stop` is tried only when the
-//! policy itself chose it. The shield's check
+//! clear (the step fallback, [`FootprintGuard::first_safe`]), else `Stop`. `Stop` is tried
+//! only when the policy itself chose it. The shield's check
 //! also sees what its [`ShieldConfig`] remembers between scans (moving obstacles extrapolated,
 //! low ones below the lowest beam; `scan_memory.rs`); Tradition's sees the current scan
 //! ([`ShieldConfig::STILL_SCAN`]).
@@ -395,8 +395,9 @@ impl FootprintGuard {
 
     /// The first action of the shortest sequence of at most [`VfhConfig::escape_plan_steps`]
     /// moving actions whose every control period is clear of the near points by
-    /// [`STEP_FALLBACK_MARGIN_M`] and that ends where some action passes the full check
-    /// ([`FootprintGuard::is_safe`] with the margin), if there is one. A breadth-first search
+    /// [`STEP_FALLBACK_MARGIN_M`] and that ends [`ESCAPE_PLAN_DISTANCE_M`] from here or where
+    /// some moving action passes the full check without margin ([`FootprintGuard::is_safe`]),
+    /// if there is one. A breadth-first search
     /// in the decision's frame over the scan it has seen: the actions are tried in the order of
     /// `candidates` (so equally short plans follow the caller's preference), poses are merged
     /// on a 1 cm x 1 cm x 3 degree lattice, and at most [`ESCAPE_PLAN_MAX_POSES`] are visited.
