@@ -243,7 +243,7 @@ pub(crate) fn evaluated_actors(run: &Path, from: u64) -> Result<Vec<(u64, PathBu
 #[derive(clap::Args, Debug, Clone, Default)]
 pub(crate) struct ShieldArgs {
     /// How far ahead the safety shield extrapolates obstacles that moved since the previous
-    /// scan, s (default 0.5; 0 = no motion prediction).
+    /// scan, s (default 0.25, 0.5 before session 15; 0 = no motion prediction).
     #[arg(long)]
     shield_lookahead_s: Option<f64>,
     /// How long the safety shield remembers still points that dropped below the LiDAR's lowest

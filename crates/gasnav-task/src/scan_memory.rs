@@ -140,12 +140,16 @@ impl ShieldConfig {
     }
 }
 
+/// [`ShieldConfig::lookahead_s`]'s default, s.
+pub const SHIELD_LOOKAHEAD_S: f64 = 0.25;
+
 impl Default for ShieldConfig {
-    /// Half a second ahead (one control period), still within 2 cm, obstacles up to 0.3 m/s (S_d's
-    /// movers drive at 0.05–0.15 m/s); blind-spot points remembered for 10 s.
+    /// A quarter second ahead (half a control period; 0.5 s until session 15, which cost S_d
+    /// successes on held-out episodes, docs/decisions.md), still within 2 cm, obstacles up to
+    /// 0.3 m/s (S_d's movers drive at 0.05–0.15 m/s); blind-spot points remembered for 10 s.
     fn default() -> Self {
         Self {
-            lookahead_s: 0.5,
+            lookahead_s: SHIELD_LOOKAHEAD_S,
             blind_memory_s: 10.0,
             fallback_margin_m: 0.005,
             ..Self::STILL_SCAN
@@ -504,7 +508,11 @@ mod tests {
             heights.extend(std::iter::repeat_n(z_m, points.len()));
         }
         let measured = all.len();
-        let config = ShieldConfig::default();
+        // The arithmetic below is for half a second of look-ahead.
+        let config = ShieldConfig {
+            lookahead_s: 0.5,
+            ..ShieldConfig::default()
+        };
         memory.update(&config, info, &view(), &mut all, &heights, 1.0);
         all.split_off(measured)
     }
