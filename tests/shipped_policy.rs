@@ -3,9 +3,10 @@
 //! range image in `policies/pooled-3m/`, its sibling trained on the dynamic scene as well in
 //! `policies/pooled-3m-dynamic/`, the weight average of a run with Stop charged in
 //! `policies/pooled-3m-wait-avg/`, the Raw Data baseline in `policies/raw/`, the
-//! expert-and-raw ablation in `policies/expert-raw/`, and the ensembles of three actors in
-//! `policies/pooled-3m-ensemble/`, `policies/pooled-3m-wait-ensemble/` (what `search` runs) and
-//! `policies/raw-3m-ensemble/`, load with the public API
+//! expert-and-raw ablation in `policies/expert-raw/`, and the ensembles of three or four actors in
+//! `policies/pooled-3m-ensemble/`, `policies/pooled-3m-wait-ensemble/`,
+//! `policies/pooled-3m-wait-ensemble4/` (what `search` runs) and `policies/raw-3m-ensemble/`,
+//! load with the public API
 //! (gasnav-sac's `load_actor` through gasnav-task's `SacPolicy`), match their recorded tasks'
 //! frame shape, and drive a fixed easy episode (S_r 4x4/10; the policy's own expert, raw
 //! concentrations or both; the policy's own image settings) deterministically to the source.
@@ -214,6 +215,16 @@ fn the_shipped_ensembles_vote_with_their_members_and_reach_the_source() {
             "pooled-3m-wait-avg",
             "pooled-3m-wait-ensemble/66-wait-avg",
             "pooled-3m-wait-ensemble/67-wait-avg",
+        ],
+        GuidanceMode::Expert,
+    );
+    check_ensemble(
+        "pooled-3m-wait-ensemble4",
+        &[
+            "pooled-3m-wait-avg",
+            "pooled-3m-wait-ensemble/66-wait-avg",
+            "pooled-3m-wait-ensemble/67-wait-avg",
+            "pooled-3m-wait-ensemble4/62-wait-avg",
         ],
         GuidanceMode::Expert,
     );

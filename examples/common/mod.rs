@@ -122,13 +122,15 @@ pub(crate) fn display_relative(path: &Path) -> String {
         .to_string()
 }
 
-/// The best shipped policy for `search`: `policies/pooled-3m-wait-ensemble/` (an ensemble of
-/// three learner seeds of one recipe: the pooled-gradient expert behind K, a 3 m range image,
-/// Stop charged, each seed's weights averaged; chosen by the rule fixed before it ran,
-/// docs/training.md "Session 15"), else `policies/pooled-3m-wait-avg/` (its first member), else
-/// `policies/pooled-3m/`, else `policies/pooled/`, else [`shipped_policy`].
+/// The best shipped policy for `search`: `policies/pooled-3m-wait-ensemble4/` (an ensemble of
+/// the four learner seeds of one recipe: the pooled-gradient expert behind K, a 3 m range
+/// image, Stop charged, each seed's weights averaged; chosen by the rule fixed before it ran,
+/// docs/training.md "Session 15"), else `policies/pooled-3m-wait-ensemble/` (its first three),
+/// else `policies/pooled-3m-wait-avg/` (its first member), else `policies/pooled-3m/`, else
+/// `policies/pooled/`, else [`shipped_policy`].
 pub(crate) fn best_shipped_policy() -> Option<PathBuf> {
-    policy_if_present(policies_dir("pooled-3m-wait-ensemble"))
+    policy_if_present(policies_dir("pooled-3m-wait-ensemble4"))
+        .or_else(|| policy_if_present(policies_dir("pooled-3m-wait-ensemble")))
         .or_else(|| policy_if_present(policies_dir("pooled-3m-wait-avg")))
         .or_else(|| policy_if_present(policies_dir("pooled-3m")))
         .or_else(|| policy_if_present(policies_dir("pooled")))
