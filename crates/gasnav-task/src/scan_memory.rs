@@ -676,10 +676,10 @@ mod tests {
             .with_shield(ShieldConfig::STILL_SCAN)
             .unwrap();
         let mut predicting = FootprintGuard::new(&vfh).unwrap();
-        // 0.2 m/s toward the robot.
+        // 0.28 m/s toward the robot: 7 cm in the default quarter second of look-ahead.
         for guard in [&mut still, &mut predicting] {
-            guard.observe(&input(&info(1, pose), &scan(0.44), &mount, &robot));
-            guard.observe(&input(&info(2, pose), &scan(0.34), &mount, &robot));
+            guard.observe(&input(&info(1, pose), &scan(0.42), &mount, &robot));
+            guard.observe(&input(&info(2, pose), &scan(0.28), &mount, &robot));
         }
         assert!(still.is_safe(Action::Forward, &robot, 0.03));
         assert!(!predicting.is_safe(Action::Forward, &robot, 0.03));
