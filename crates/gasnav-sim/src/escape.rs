@@ -8,8 +8,9 @@
 //! contact at the world's collision sub-steps exactly as [`World::step`](crate::World::step)
 //! checks it, with the obstacles where they are at the start. The robot has left when it
 //! reaches a pose [`LEAVE_DISTANCE_M`] from the start, or one where it can turn a full circle
-//! about a wheel. Poses are merged on a 1 cm x 1 cm x 3 degree lattice and the search visits at
-//! most [`MAX_POSES`] of them, so every check is bounded; a search that runs out answers "cannot
+//! about a wheel. Poses are merged on a 1 cm x 1 cm x 3 degree lattice
+//! ([`Pose2::search_cell`](crate::Pose2::search_cell)) and the search visits at most
+//! [`MAX_POSES`] of them, so every check is bounded; a search that runs out answers "cannot
 //! leave".
 
 use std::collections::{HashSet, VecDeque};
@@ -28,10 +29,6 @@ pub const LEAVE_DISTANCE_M: f64 = 0.5;
 
 /// Most distinct poses one search visits.
 pub const MAX_POSES: usize = 20_000;
-
-/// Lattice on which visited poses are merged: position (m) and yaw (rad) cells.
-const MERGE_POSITION_M: f64 = 0.01;
-const MERGE_YAW_RAD: f64 = 3.0 * std::f64::consts::PI / 180.0;
 
 /// The moving actions the search tries, in this order.
 const MOVES: [Action; 3] = [Action::Forward, Action::TurnLeft, Action::TurnRight];
@@ -83,7 +80,7 @@ impl EscapeCheck {
         if self.can_turn_full_circle(room, obstacles, start) {
             return true;
         }
-        let mut seen = HashSet::from([merge_key(start)]);
+        let mut seen = HashSet::from([start.search_cell()]);
         let mut queue = VecDeque::from([(*start, 0usize)]);
         while let Some((pose, depth)) = queue.pop_front() {
             if depth >= self.max_steps {
@@ -98,7 +95,7 @@ impl EscapeCheck {
                 {
                     return true;
                 }
-                if seen.len() < MAX_POSES && seen.insert(merge_key(&next)) {
+                if seen.len() < MAX_POSES && seen.insert(next.search_cell()) {
                     queue.push_back((next, depth + 1));
                 }
             }
@@ -142,15 +139,6 @@ impl EscapeCheck {
         }
         Some(at)
     }
-}
-
-/// The lattice cell of `pose` on which the search merges visited poses.
-fn merge_key(pose: &Pose2) -> (i64, i64, i64) {
-    (
-        (pose.x_m / MERGE_POSITION_M).round() as i64,
-        (pose.y_m / MERGE_POSITION_M).round() as i64,
-        (pose.yaw_rad / MERGE_YAW_RAD).round() as i64,
-    )
 }
 
 #[cfg(test)]

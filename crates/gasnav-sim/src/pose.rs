@@ -25,7 +25,24 @@ pub struct Pose2 {
     pub yaw_rad: f64,
 }
 
+/// Position cell of [`Pose2::search_cell`], m.
+const SEARCH_CELL_M: f64 = 0.01;
+/// Heading cell of [`Pose2::search_cell`], rad (3 degrees).
+const SEARCH_CELL_RAD: f64 = 3.0 * std::f64::consts::PI / 180.0;
+
 impl Pose2 {
+    /// The cell of a 1 cm x 1 cm x 3 degree lattice holding this pose: searches over action
+    /// sequences (gasnav-sim's `EscapeCheck`, gasnav-task's planned escape) merge the poses of
+    /// one cell.
+    #[must_use]
+    pub fn search_cell(&self) -> (i64, i64, i64) {
+        (
+            (self.x_m / SEARCH_CELL_M).round() as i64,
+            (self.y_m / SEARCH_CELL_M).round() as i64,
+            (self.yaw_rad / SEARCH_CELL_RAD).round() as i64,
+        )
+    }
+
     /// Creates a pose; the heading is wrapped to (-pi, pi].
     #[must_use]
     pub fn new(x_m: f64, y_m: f64, yaw_rad: f64) -> Self {

@@ -32,11 +32,22 @@ impl SacPolicy {
     /// Wraps an actor network; `selection` picks the argmax (evaluation) or samples.
     #[must_use]
     pub fn new(name: &str, actor: Network, selection: ActionSelection) -> Self {
+        let outputs = actor.outputs();
+        Self::from_members(name, vec![actor], outputs, selection)
+    }
+
+    /// The policy of `actors`, already checked to choose among `outputs` actions each.
+    fn from_members(
+        name: &str,
+        actors: Vec<Network>,
+        outputs: usize,
+        selection: ActionSelection,
+    ) -> Self {
         Self {
             name: name.to_owned(),
-            mean: vec![0.0; actor.outputs()],
-            sums: vec![0.0; actor.outputs()],
-            members: vec![gasnav_sac::Policy::new(actor)],
+            mean: vec![0.0; outputs],
+            sums: vec![0.0; outputs],
+            members: actors.into_iter().map(gasnav_sac::Policy::new).collect(),
             selection,
             rng: ChaCha8Rng::seed_from_u64(0),
         }
@@ -70,14 +81,7 @@ impl SacPolicy {
                 )));
             }
         }
-        Ok(Self {
-            name: name.to_owned(),
-            mean: vec![0.0; outputs],
-            sums: vec![0.0; outputs],
-            members: actors.into_iter().map(gasnav_sac::Policy::new).collect(),
-            selection,
-            rng: ChaCha8Rng::seed_from_u64(0),
-        })
+        Ok(Self::from_members(name, actors, outputs, selection))
     }
 
     /// Loads the actor of a gasnav-sac checkpoint (`config` = the architecture it was trained

@@ -44,21 +44,8 @@ pub const ESCAPE_PLAN_MAX_POSES: usize = 2_000;
 /// Distance from the parked pose at which an escape plan has left the pocket, m.
 pub const ESCAPE_PLAN_DISTANCE_M: f64 = 0.25;
 
-/// Lattice on which the escape-plan search merges visited poses: position (m), yaw (rad).
-const PLAN_MERGE_POSITION_M: f64 = 0.01;
-const PLAN_MERGE_YAW_RAD: f64 = 3.0 * std::f64::consts::PI / 180.0;
-
 /// The moving actions.
 const MOVING: [Action; 3] = [Action::Forward, Action::TurnLeft, Action::TurnRight];
-
-/// The lattice cell of `pose` on which the escape-plan search merges poses.
-fn merge_key(pose: &Pose2) -> (i64, i64, i64) {
-    (
-        (pose.x_m / PLAN_MERGE_POSITION_M).round() as i64,
-        (pose.y_m / PLAN_MERGE_POSITION_M).round() as i64,
-        (pose.yaw_rad / PLAN_MERGE_YAW_RAD).round() as i64,
-    )
-}
 
 /// Checked poses per second of look-ahead in the swept-footprint check.
 const SWEEP_STEPS_PER_S: f64 = 12.0;
@@ -400,7 +387,7 @@ impl FootprintGuard {
     /// if there is one. A breadth-first search
     /// in the decision's frame over the scan it has seen: the actions are tried in the order of
     /// `candidates` (so equally short plans follow the caller's preference), poses are merged
-    /// on a 1 cm x 1 cm x 3 degree lattice, and at most [`ESCAPE_PLAN_MAX_POSES`] are visited.
+    /// on a 1 cm x 1 cm x 3 degree lattice (`Pose2::search_cell`), and at most [`ESCAPE_PLAN_MAX_POSES`] are visited.
     /// Points beyond [`FootprintGuard::reach_m`] are not seen, so a plan is replanned at every
     /// decision from the new scan.
     fn plan_escape(&self, candidates: &[Action], robot: &RobotModel) -> Option<Action> {
@@ -416,7 +403,7 @@ impl FootprintGuard {
             .map(|a| (a, BodyVelocity::from_wheels(robot, a.wheel_speeds())))
             .collect();
         let origin = Pose2::new(0.0, 0.0, 0.0);
-        let mut seen = HashSet::from([merge_key(&origin)]);
+        let mut seen = HashSet::from([origin.search_cell()]);
         let mut queue = VecDeque::from([(origin, 0usize, Action::Stop)]);
         while let Some((pose, depth, first)) = queue.pop_front() {
             for &(action, vel) in &moves {
@@ -440,7 +427,7 @@ impl FootprintGuard {
                 }
                 if depth + 1 < depth_limit
                     && seen.len() < ESCAPE_PLAN_MAX_POSES
-                    && seen.insert(merge_key(&next))
+                    && seen.insert(next.search_cell())
                 {
                     queue.push_back((next, depth + 1, first));
                 }
