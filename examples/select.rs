@@ -18,7 +18,10 @@ mod common;
 
 use anyhow::{Context, Result};
 use clap::Parser;
-use gasnav::task::{EvaluationConfig, Preset, TableMode, evaluate, write_episodes_csv};
+use gasnav::task::{
+    EpisodeOutcome, EpisodeSummary, EvaluationConfig, Preset, TableMode, evaluate,
+    write_episodes_csv,
+};
 use std::cmp::Ordering;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -65,35 +68,67 @@ struct Args {
 }
 
 /// One candidate's scores, per preset and over all of them.
+///
+/// The scores are counts, not rates: every preset runs the same seeds x episodes, so the mean
+/// SNR over the presets orders candidates as their total successes do, and counts compare
+/// exactly. (Means of rates do not: 0.932, 0.742, 0.782 and 0.922, 0.726, 0.808 are the same
+/// 1,228 successes in 1,500 episodes, yet their floating-point means differ in the last bit,
+/// which once decided a tie that the lower CR should have.)
 #[derive(Debug, Clone, PartialEq)]
 struct Score {
     episode: u64,
-    /// (SNR, CR) in [0, 1] per preset, in the order of `--presets`.
-    per_preset: Vec<(f64, f64)>,
+    /// Episodes per preset (the same for every preset).
+    episodes: usize,
+    /// (successes, collisions) per preset, in the order of `--presets`.
+    per_preset: Vec<(usize, usize)>,
 }
 
 impl Score {
+    fn successes(&self) -> usize {
+        self.per_preset.iter().map(|p| p.0).sum()
+    }
+
+    fn collisions(&self) -> usize {
+        self.per_preset.iter().map(|p| p.1).sum()
+    }
+
+    /// Mean over the presets of a count per preset, as a fraction of the episodes.
+    fn mean_rate(&self, total: usize) -> f64 {
+        total as f64 / (self.episodes * self.per_preset.len()).max(1) as f64
+    }
+
     fn mean_snr(&self) -> f64 {
-        mean(self.per_preset.iter().map(|p| p.0))
+        self.mean_rate(self.successes())
     }
 
     fn mean_cr(&self) -> f64 {
-        mean(self.per_preset.iter().map(|p| p.1))
+        self.mean_rate(self.collisions())
+    }
+
+    /// (SNR, CR) of one preset, fractions in [0, 1].
+    fn rates(&self, preset: usize) -> (f64, f64) {
+        let (s, c) = self.per_preset[preset];
+        let n = self.episodes.max(1) as f64;
+        (s as f64 / n, c as f64 / n)
     }
 
     /// The selection order: higher mean SNR first, then lower mean CR, then the earlier episode.
     fn rank(&self, other: &Self) -> Ordering {
         other
-            .mean_snr()
-            .total_cmp(&self.mean_snr())
-            .then(self.mean_cr().total_cmp(&other.mean_cr()))
+            .successes()
+            .cmp(&self.successes())
+            .then(self.collisions().cmp(&other.collisions()))
             .then(self.episode.cmp(&other.episode))
     }
 }
 
-fn mean(values: impl ExactSizeIterator<Item = f64>) -> f64 {
-    let n = values.len();
-    values.sum::<f64>() / n.max(1) as f64
+/// (successes, collisions) among `episodes`.
+fn outcome_counts(episodes: &[EpisodeSummary]) -> (usize, usize) {
+    let count = |o: EpisodeOutcome| episodes.iter().filter(|e| e.outcome == o).count();
+    (
+        count(EpisodeOutcome::Success),
+        count(EpisodeOutcome::Collision),
+    )
 }
 
 fn main() -> Result<()> {
@@ -133,6 +168,7 @@ fn main() -> Result<()> {
         first_seed_index: args.first_seed,
         parallel: true,
     };
+    let per_preset_episodes = args.seeds as usize * args.episodes as usize;
     let selection = common::selection(false);
     let mut scores = Vec::new();
     let mut all_episodes = Vec::new();
@@ -160,9 +196,18 @@ fn main() -> Result<()> {
                 &|_| {},
             )
             .with_context(|| format!("evaluating {} on {}", dir.display(), preset.name))?;
-            let (snr, cr) = (result.metrics.snr.mean, result.metrics.cr.mean);
+            anyhow::ensure!(
+                result.episodes.len() == per_preset_episodes,
+                "{} on {} ran {} episodes, not {per_preset_episodes}",
+                dir.display(),
+                preset.name,
+                result.episodes.len()
+            );
+            let counts = outcome_counts(&result.episodes);
+            let n = per_preset_episodes as f64;
+            let (snr, cr) = (counts.0 as f64 / n, counts.1 as f64 / n);
             writeln!(csv, "{episode},{},{snr},{cr}", preset.name)?;
-            per_preset.push((snr, cr));
+            per_preset.push(counts);
             all_episodes.extend(result.episodes.into_iter().map(|mut e| {
                 e.method = format!("{}@{episode}", args.method);
                 e
@@ -170,6 +215,7 @@ fn main() -> Result<()> {
         }
         let score = Score {
             episode: *episode,
+            episodes: per_preset_episodes,
             per_preset,
         };
         common::say!(
@@ -195,9 +241,8 @@ fn main() -> Result<()> {
         "---|".repeat(names.len())
     );
     for s in &scores {
-        let cells: Vec<String> = s
-            .per_preset
-            .iter()
+        let cells: Vec<String> = (0..s.per_preset.len())
+            .map(|i| s.rates(i))
             .map(|(snr, cr)| format!("{:.1} / {:.1}", 100.0 * snr, 100.0 * cr))
             .collect();
         let mark = if s.episode == best.episode { " **" } else { "" };
@@ -236,9 +281,10 @@ fn write_out(path: &Path, text: &str) -> Result<()> {
 mod tests {
     use super::*;
 
-    fn score(episode: u64, per_preset: &[(f64, f64)]) -> Score {
+    fn score(episode: u64, episodes: usize, per_preset: &[(usize, usize)]) -> Score {
         Score {
             episode,
+            episodes,
             per_preset: per_preset.to_vec(),
         }
     }
@@ -246,15 +292,31 @@ mod tests {
     #[test]
     fn ranks_by_mean_snr_then_cr_then_episode() {
         let mut s = [
-            score(1300, &[(0.875, 0.125), (0.625, 0.125)]),
-            score(1200, &[(0.75, 0.0), (0.75, 0.0)]),
-            score(1150, &[(0.75, 0.0), (0.75, 0.0)]),
-            score(1250, &[(1.0, 0.0), (0.625, 0.0)]),
+            score(1300, 8, &[(7, 1), (5, 1)]),
+            score(1200, 8, &[(6, 0), (6, 0)]),
+            score(1150, 8, &[(6, 0), (6, 0)]),
+            score(1250, 8, &[(8, 0), (5, 0)]),
         ];
         s.sort_by(Score::rank);
         let order: Vec<u64> = s.iter().map(|s| s.episode).collect();
         // 1250: 0.8125; 1150 and 1200: 0.75 at CR 0 (the earlier first); 1300: 0.75 at CR 0.125
         assert_eq!(order, [1250, 1150, 1200, 1300]);
+        assert_eq!(s[0].mean_snr(), 0.8125);
+        assert_eq!(s[3].mean_cr(), 0.125);
+        assert_eq!(s[3].rates(0), (0.875, 0.125));
+    }
+
+    #[test]
+    fn equal_successes_are_a_tie_that_the_lower_cr_breaks() {
+        // Session 16's selection: the same 1,228 successes of 1,500 episodes, whose means of
+        // rates differ in the last bit (0.8186666666666667 and ...668); the lower CR must win.
+        let shipped = score(1, 500, &[(466, 25), (371, 129), (391, 31)]);
+        let other = score(2, 500, &[(461, 33), (363, 137), (404, 46)]);
+        let rates = |s: &Score| (0..3).map(|i| s.rates(i).0).sum::<f64>() / 3.0;
+        assert!(rates(&shipped) < rates(&other), "the floating-point trap");
+        assert_eq!(shipped.rank(&other), Ordering::Less);
+        assert_eq!(other.rank(&shipped), Ordering::Greater);
+        assert_eq!(shipped.mean_snr(), other.mean_snr());
     }
 
     #[test]
