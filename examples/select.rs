@@ -6,13 +6,18 @@
 //! cargo run --release --example select -- --run out/train54 --from-episode 1150
 //! # session 9's rule, on the training scene alone
 //! cargo run --release --example select -- --run out/train32 --from-episode 650 --presets sr-4x4-20
+//! # policy directories (actors or ensembles) against each other, the incumbent first, on
+//! # session 16's 500 episodes per preset
+//! cargo run --release --example select -- --seeds 5 --episodes 100 \
+//!   --candidates policies/pooled-3m-wait-ensemble4,policies/pooled-3m-wait-ensemble
 //! ```
 //!
 //! Each actor kept under `<run>/evaluated/<episode>/` (`train --keep-evaluated-actors`) from
-//! `--from-episode` on runs alone and greedy on every preset, on seed indices that never overlap
-//! the tables' (0–4). The score is its mean SNR over the presets; ties go to the lower mean CR,
-//! then to the earlier episode. Writes `selection.csv` (one line per actor and preset),
-//! `selection.md` and `episodes.csv` into `--out`.
+//! `--from-episode` on, or each directory of `--candidates`, runs alone and greedy on every
+//! preset, on seed indices that never overlap the tables' (0–4). The score is its mean SNR over
+//! the presets; ties go to the lower mean CR, then to the earlier episode (the earlier-listed
+//! candidate). Writes `selection.csv` (one line per actor and preset), `selection.md` and
+//! `episodes.csv` into `--out`.
 
 mod common;
 
@@ -34,11 +39,15 @@ const TABLE_SEEDS: u32 = 5;
 #[command(about = "Rank a training run's evaluated actors on held-out episodes")]
 struct Args {
     /// Training output directory (its `evaluated/<episode>/` actors are the candidates).
-    #[arg(long)]
-    run: PathBuf,
+    #[arg(long, required_unless_present = "candidates")]
+    run: Option<PathBuf>,
     /// First candidate episode (earlier actors are skipped).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, conflicts_with = "candidates")]
     from_episode: u64,
+    /// Comma-separated policy directories (actors or ensembles) to rank instead of a run's
+    /// kept actors; numbered 1, 2, ... in this order, and a tie goes to the earlier one.
+    #[arg(long, value_delimiter = ',', conflicts_with = "run")]
+    candidates: Vec<PathBuf>,
     /// Comma-separated presets the score averages over (`evaluate --presets` names).
     #[arg(long, default_value = "sr-4x4-20,sd-4x4-10,sr-8x8-120")]
     presets: String,
@@ -158,7 +167,17 @@ fn main() -> Result<()> {
         .map(|n| Preset::by_name(n.trim()))
         .collect::<Result<_, _>>()?;
     anyhow::ensure!(!presets.is_empty(), "no presets given");
-    let found = common::evaluated_actors(&args.run, args.from_episode)?;
+    let found = match &args.run {
+        Some(run) => common::evaluated_actors(run, args.from_episode)?,
+        None => listed_candidates(&args.candidates)?,
+    };
+    // What a row is called: a kept actor by its training episode, a listed directory by its
+    // place in `--candidates`.
+    let unit = if args.run.is_some() {
+        "episode"
+    } else {
+        "candidate"
+    };
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
 
@@ -172,7 +191,7 @@ fn main() -> Result<()> {
     let selection = common::selection(false);
     let mut scores = Vec::new();
     let mut all_episodes = Vec::new();
-    let mut csv = String::from("episode,preset,snr,cr\n");
+    let mut csv = format!("{unit},preset,snr,cr\n");
     for (episode, dir) in &found {
         let mut per_preset = Vec::new();
         for preset in &presets {
@@ -219,12 +238,20 @@ fn main() -> Result<()> {
             per_preset,
         };
         common::say!(
-            "episode {episode}: mean SNR {:.1} %, mean CR {:.1} %",
+            "{unit} {episode} ({}): mean SNR {:.1} %, mean CR {:.1} %",
+            common::display_relative(dir),
             100.0 * score.mean_snr(),
             100.0 * score.mean_cr()
         );
         scores.push(score);
     }
+    let dir_of = |episode: u64| -> Result<&Path> {
+        found
+            .iter()
+            .find(|c| c.0 == episode)
+            .map(|c| c.1.as_path())
+            .context("a scored candidate has no directory")
+    };
     let mut ranked = scores.clone();
     ranked.sort_by(Score::rank);
     let best = &ranked[0];
@@ -232,7 +259,7 @@ fn main() -> Result<()> {
     let names: Vec<&str> = presets.iter().map(|p| p.name).collect();
     let mut table = format!(
         "Selection on {} x {} held-out episodes per preset (seed indices {}..{last_seed}), method \
-         `{}`, greedy; SNR / CR in %.\n\n| episode | {} | mean SNR | mean CR |\n|---|{}---|---|\n",
+         `{}`, greedy; SNR / CR in %.\n\n| {unit} | {} | mean SNR | mean CR |\n|---|{}---|---|\n",
         args.seeds,
         args.episodes,
         args.first_seed,
@@ -246,31 +273,50 @@ fn main() -> Result<()> {
             .map(|(snr, cr)| format!("{:.1} / {:.1}", 100.0 * snr, 100.0 * cr))
             .collect();
         let mark = if s.episode == best.episode { " **" } else { "" };
+        let label = match &args.run {
+            Some(_) => s.episode.to_string(),
+            None => format!(
+                "{}: {}",
+                s.episode,
+                common::display_relative(dir_of(s.episode)?)
+            ),
+        };
         writeln!(
             table,
-            "| {}{mark} | {} | {:.1} | {:.1} |",
-            s.episode,
+            "| {label}{mark} | {} | {:.1} | {:.1} |",
             cells.join(" | "),
             100.0 * s.mean_snr(),
             100.0 * s.mean_cr()
         )?;
     }
-    let best_dir = &found
-        .iter()
-        .find(|c| c.0 == best.episode)
-        .context("the best candidate has no directory")?
-        .1;
     writeln!(
         table,
-        "\nSelected: episode {} ({})",
+        "\nSelected: {unit} {} ({})",
         best.episode,
-        best_dir.display()
+        dir_of(best.episode)?.display()
     )?;
     write_out(&args.out.join("selection.csv"), &csv)?;
     write_out(&args.out.join("selection.md"), &table)?;
     write_episodes_csv(&args.out.join("episodes.csv"), &all_episodes)?;
     common::say!("{table}");
     Ok(())
+}
+
+/// `--candidates` numbered from 1 in their order; each must be a policy directory.
+fn listed_candidates(dirs: &[PathBuf]) -> Result<Vec<(u64, PathBuf)>> {
+    anyhow::ensure!(!dirs.is_empty(), "--candidates names no directory");
+    (1..)
+        .zip(dirs)
+        .map(|(i, dir)| {
+            anyhow::ensure!(
+                common::is_policy_dir(dir),
+                "candidate {i}, {}, is not a policy directory (no actor or {})",
+                dir.display(),
+                common::ENSEMBLE_FILE
+            );
+            Ok((i, dir.clone()))
+        })
+        .collect()
 }
 
 fn write_out(path: &Path, text: &str) -> Result<()> {
@@ -317,6 +363,26 @@ mod tests {
         assert_eq!(shipped.rank(&other), Ordering::Less);
         assert_eq!(other.rank(&shipped), Ordering::Greater);
         assert_eq!(shipped.mean_snr(), other.mean_snr());
+    }
+
+    #[test]
+    fn listed_candidates_are_numbered_in_order_and_must_be_policies() {
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a"), dir.path().join("b"));
+        for d in [&a, &b] {
+            std::fs::create_dir_all(d).unwrap();
+        }
+        std::fs::write(a.join(common::ENSEMBLE_FILE), "members = []\n").unwrap();
+        let err = listed_candidates(&[a.clone(), b.clone()]).unwrap_err();
+        assert!(
+            format!("{err:#}").contains("candidate 2")
+                && format!("{err:#}").contains("not a policy"),
+            "{err:#}"
+        );
+        std::fs::write(b.join(common::ENSEMBLE_FILE), "members = []\n").unwrap();
+        let found = listed_candidates(&[b.clone(), a.clone()]).unwrap();
+        assert_eq!(found, [(1, b), (2, a)]);
+        assert!(listed_candidates(&[]).is_err());
     }
 
     #[test]

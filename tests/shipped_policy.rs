@@ -3,9 +3,10 @@
 //! range image in `policies/pooled-3m/`, its sibling trained on the dynamic scene as well in
 //! `policies/pooled-3m-dynamic/`, the weight average of a run with Stop charged in
 //! `policies/pooled-3m-wait-avg/`, the Raw Data baseline in `policies/raw/`, the
-//! expert-and-raw ablation in `policies/expert-raw/`, and the ensembles of three or four actors in
-//! `policies/pooled-3m-ensemble/`, `policies/pooled-3m-wait-ensemble/`,
-//! `policies/pooled-3m-wait-ensemble4/` (what `search` runs) and `policies/raw-3m-ensemble/`,
+//! expert-and-raw ablation in `policies/expert-raw/`, and the ensembles of three to eight actors
+//! in `policies/pooled-3m-ensemble/`, `policies/pooled-3m-wait-ensemble/`,
+//! `policies/pooled-3m-wait-ensemble4/`, `policies/pooled-3m-wait-ensemble8/` (what `search`
+//! runs) and `policies/raw-3m-ensemble/`,
 //! load with the public API
 //! (gasnav-sac's `load_actor` through gasnav-task's `SacPolicy`), match their recorded tasks'
 //! frame shape, and drive a fixed easy episode (S_r 4x4/10; the policy's own expert, raw
@@ -225,6 +226,20 @@ fn the_shipped_ensembles_vote_with_their_members_and_reach_the_source() {
             "pooled-3m-wait-ensemble/66-wait-avg",
             "pooled-3m-wait-ensemble/67-wait-avg",
             "pooled-3m-wait-ensemble4/62-wait-avg",
+        ],
+        GuidanceMode::Expert,
+    );
+    check_ensemble(
+        "pooled-3m-wait-ensemble8",
+        &[
+            "pooled-3m-wait-avg",
+            "pooled-3m-wait-ensemble/66-wait-avg",
+            "pooled-3m-wait-ensemble/67-wait-avg",
+            "pooled-3m-wait-ensemble4/62-wait-avg",
+            "pooled-3m-wait-ensemble8/68-new-avg",
+            "pooled-3m-wait-ensemble8/69-new-avg",
+            "pooled-3m-wait-ensemble8/70-new-avg",
+            "pooled-3m-wait-ensemble8/71-new-avg",
         ],
         GuidanceMode::Expert,
     );

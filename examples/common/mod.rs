@@ -54,7 +54,7 @@ fn policy_if_present(dir: PathBuf) -> Option<PathBuf> {
 }
 
 /// Whether `dir` holds a loadable policy: one actor, or an ensemble ([`ENSEMBLE_FILE`]).
-fn is_policy_dir(dir: &Path) -> bool {
+pub(crate) fn is_policy_dir(dir: &Path) -> bool {
     is_actor_dir(dir) || dir.join(ENSEMBLE_FILE).is_file()
 }
 
@@ -122,14 +122,17 @@ pub(crate) fn display_relative(path: &Path) -> String {
         .to_string()
 }
 
-/// The best shipped policy for `search`: `policies/pooled-3m-wait-ensemble4/` (an ensemble of
-/// the four learner seeds of one recipe: the pooled-gradient expert behind K, a 3 m range
-/// image, Stop charged, each seed's weights averaged; chosen by the rule fixed before it ran,
-/// docs/training.md "Session 15"), else `policies/pooled-3m-wait-ensemble/` (its first three),
-/// else `policies/pooled-3m-wait-avg/` (its first member), else `policies/pooled-3m/`, else
-/// `policies/pooled/`, else [`shipped_policy`].
+/// The best shipped policy for `search`: `policies/pooled-3m-wait-ensemble8/` (an ensemble of
+/// eight runs of one recipe: the pooled-gradient expert behind K, a 3 m range image, Stop
+/// charged, each run's weights averaged; four learner seeds, each trained on the scenes before
+/// and after session 15; chosen by the rule fixed before it ran, docs/training.md "Session
+/// 16"), else `policies/pooled-3m-wait-ensemble4/` (its first four), else
+/// `policies/pooled-3m-wait-ensemble/` (its first three), else `policies/pooled-3m-wait-avg/`
+/// (its first member), else `policies/pooled-3m/`, else `policies/pooled/`, else
+/// [`shipped_policy`].
 pub(crate) fn best_shipped_policy() -> Option<PathBuf> {
-    policy_if_present(policies_dir("pooled-3m-wait-ensemble4"))
+    policy_if_present(policies_dir("pooled-3m-wait-ensemble8"))
+        .or_else(|| policy_if_present(policies_dir("pooled-3m-wait-ensemble4")))
         .or_else(|| policy_if_present(policies_dir("pooled-3m-wait-ensemble")))
         .or_else(|| policy_if_present(policies_dir("pooled-3m-wait-avg")))
         .or_else(|| policy_if_present(policies_dir("pooled-3m")))
