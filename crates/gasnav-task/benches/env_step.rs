@@ -7,6 +7,9 @@
 //! (from points, from the organised ranges, and with the precomputed plan the environment
 //! uses), plume (ring + centre read + advance), GFOA proposal,
 //! reward, the Tradition (VFH+) decision, and the safety shield over a greedy policy.
+//! `policy_decision/sac_lite_<n>`: one decision of a trained-policy ensemble of `n` actors of
+//! the shipped lite network on the shipped frame (2 x 16 x 180 x 4 frames, 360 LiDAR
+//! columns); `n` = 1, 4 and 8, the sizes of the shipped single actors and ensembles.
 //!
 //! `GASNAV_CPU_PROBE=1` first prints the **CPU time** of a step and of each stage for S_r 4x4/30,
 //! S_r 8x8/120 and S_d 4x4/10 (this thread's run time from `/proc/thread-self/schedstat`, ns
@@ -27,11 +30,11 @@ use gasnav_encode::{
 use gasnav_expert::{ExpertConfig, GasObservation, RingSample};
 use gasnav_plume::{ConcentrationField, GaussianSourceConfig, IsotropicGaussian, SensorRing};
 use gasnav_reward::{Reward, RewardInput};
-use gasnav_sac::Environment;
+use gasnav_sac::{ActionSelection, Environment, Network, NetworkConfig};
 use gasnav_sim::{FastCaster, LidarCaster, LidarScan, RobotModel, Scene, World};
 use gasnav_task::{
-    FootprintGuard, GasSearchEnv, GreedyPolicy, Policy, PolicyInput, ShieldConfig, Shielded,
-    TaskConfig, TraditionPolicy, evaluation_seed, preset_config,
+    FootprintGuard, GasSearchEnv, GreedyPolicy, Policy, PolicyInput, SacPolicy, ShieldConfig,
+    Shielded, TaskConfig, TraditionPolicy, evaluation_seed, preset_config,
 };
 use nalgebra::{Point2, Point3};
 use rand::SeedableRng;
@@ -198,6 +201,36 @@ fn stages(c: &mut Criterion) {
             black_box(shield.act(&input).unwrap());
         });
     });
+    group.finish();
+}
+
+/// One decision of an ensemble of `n` randomly initialised lite actors (the cost does not
+/// depend on the weights), mid-episode so that every call advances the LSTM state.
+fn policy_decisions(c: &mut Criterion) {
+    let mut config = preset_config("sr-4x4-20").unwrap();
+    config.lidar.columns = 360;
+    let mut env = GasSearchEnv::new(config).unwrap();
+    env.reset(evaluation_seed(0, 0)).unwrap();
+    for _ in 0..3 {
+        env.step(1).unwrap();
+    }
+    let spec = env.spec();
+    let mut group = c.benchmark_group("policy_decision");
+    for n in [1u64, 4, 8] {
+        let actors = (0..n)
+            .map(|seed| {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                Network::new(&NetworkConfig::lite(), spec, 4, "actor", &mut rng).unwrap()
+            })
+            .collect();
+        let mut policy = SacPolicy::ensemble("bench", actors, ActionSelection::Greedy).unwrap();
+        group.bench_function(format!("sac_lite_{n}"), |b| {
+            b.iter(|| {
+                let input = PolicyInput::from_env(&env).unwrap();
+                black_box(policy.act(&input).unwrap());
+            });
+        });
+    }
     group.finish();
 }
 
@@ -554,5 +587,12 @@ fn shield_replay_probe(name: &str, config: &TaskConfig, report: &impl Fn(&str, &
     }
 }
 
-criterion_group!(benches, fingerprint, cpu_probe, env_steps, stages);
+criterion_group!(
+    benches,
+    fingerprint,
+    cpu_probe,
+    env_steps,
+    stages,
+    policy_decisions
+);
 criterion_main!(benches);
