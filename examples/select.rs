@@ -36,7 +36,9 @@ use std::path::{Path, PathBuf};
 const TABLE_SEEDS: u32 = 5;
 
 #[derive(Parser, Debug)]
-#[command(about = "Rank a training run's evaluated actors on held-out episodes")]
+#[command(
+    about = "Rank a training run's evaluated actors, or listed policy directories, on held-out episodes"
+)]
 struct Args {
     /// Training output directory (its `evaluated/<episode>/` actors are the candidates).
     #[arg(long, required_unless_present = "candidates")]
@@ -85,6 +87,7 @@ struct Args {
 /// which once decided a tie that the lower CR should have.)
 #[derive(Debug, Clone, PartialEq)]
 struct Score {
+    /// The kept actor's training episode, or the listed candidate's number (from 1).
     episode: u64,
     /// Episodes per preset (the same for every preset).
     episodes: usize,
