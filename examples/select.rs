@@ -262,7 +262,8 @@ fn main() -> Result<()> {
     let names: Vec<&str> = presets.iter().map(|p| p.name).collect();
     let mut table = format!(
         "Selection on {} x {} held-out episodes per preset (seed indices {}..{last_seed}), method \
-         `{}`, greedy; SNR / CR in %.\n\n| {unit} | {} | mean SNR | mean CR |\n|---|{}---|---|\n",
+         `{}`, greedy; SNR / CR in %; the rank is by successes, then collisions.\n\n| {unit} | {} \
+         | mean SNR | mean CR | successes | collisions |\n|---|{}---|---|---|---|\n",
         args.seeds,
         args.episodes,
         args.first_seed,
@@ -286,10 +287,12 @@ fn main() -> Result<()> {
         };
         writeln!(
             table,
-            "| {label}{mark} | {} | {:.1} | {:.1} |",
+            "| {label}{mark} | {} | {:.1} | {:.1} | {} | {} |",
             cells.join(" | "),
             100.0 * s.mean_snr(),
-            100.0 * s.mean_cr()
+            100.0 * s.mean_cr(),
+            s.successes(),
+            s.collisions()
         )?;
     }
     writeln!(
