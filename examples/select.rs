@@ -248,16 +248,10 @@ fn main() -> Result<()> {
         );
         scores.push(score);
     }
-    let dir_of = |episode: u64| -> Result<&Path> {
-        found
-            .iter()
-            .find(|c| c.0 == episode)
-            .map(|c| c.1.as_path())
-            .context("a scored candidate has no directory")
-    };
-    let mut ranked = scores.clone();
-    ranked.sort_by(Score::rank);
-    let best = &ranked[0];
+    // `scores[i]` is the score of `found[i]`.
+    let best = (0..scores.len())
+        .min_by(|&a, &b| scores[a].rank(&scores[b]))
+        .context("no candidate was scored")?;
 
     let names: Vec<&str> = presets.iter().map(|p| p.name).collect();
     let mut table = format!(
@@ -271,19 +265,15 @@ fn main() -> Result<()> {
         names.join(" | "),
         "---|".repeat(names.len())
     );
-    for s in &scores {
+    for (i, (s, (_, dir))) in scores.iter().zip(&found).enumerate() {
         let cells: Vec<String> = (0..s.per_preset.len())
             .map(|i| s.rates(i))
             .map(|(snr, cr)| format!("{:.1} / {:.1}", 100.0 * snr, 100.0 * cr))
             .collect();
-        let mark = if s.episode == best.episode { " **" } else { "" };
+        let mark = if i == best { " **" } else { "" };
         let label = match &args.run {
             Some(_) => s.episode.to_string(),
-            None => format!(
-                "{}: {}",
-                s.episode,
-                common::display_relative(dir_of(s.episode)?)
-            ),
+            None => format!("{}: {}", s.episode, common::display_relative(dir)),
         };
         writeln!(
             table,
@@ -298,8 +288,8 @@ fn main() -> Result<()> {
     writeln!(
         table,
         "\nSelected: {unit} {} ({})",
-        best.episode,
-        dir_of(best.episode)?.display()
+        found[best].0,
+        found[best].1.display()
     )?;
     write_out(&args.out.join("selection.csv"), &csv)?;
     write_out(&args.out.join("selection.md"), &table)?;

@@ -384,10 +384,10 @@ impl FootprintGuard {
     /// moving actions whose every control period is clear of the near points by
     /// [`STEP_FALLBACK_MARGIN_M`] and that ends [`ESCAPE_PLAN_DISTANCE_M`] from here or where
     /// some moving action passes the full check without margin ([`FootprintGuard::is_safe`]),
-    /// if there is one. A breadth-first search
-    /// in the decision's frame over the scan it has seen: the actions are tried in the order of
-    /// `candidates` (so equally short plans follow the caller's preference), poses are merged
-    /// on a 1 cm x 1 cm x 3 degree lattice (`Pose2::search_cell`), and at most [`ESCAPE_PLAN_MAX_POSES`] are visited.
+    /// if there is one. A breadth-first search in the decision's frame over the scan it has
+    /// seen: the actions are tried in the order of `candidates` (so equally short plans follow
+    /// the caller's preference), poses are merged on a 1 cm x 1 cm x 3 degree lattice
+    /// (`Pose2::search_cell`), and at most [`ESCAPE_PLAN_MAX_POSES`] are visited.
     /// Points beyond [`FootprintGuard::reach_m`] are not seen, so a plan is replanned at every
     /// decision from the new scan.
     fn plan_escape(&self, candidates: &[Action], robot: &RobotModel) -> Option<Action> {
