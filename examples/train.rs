@@ -298,6 +298,10 @@ struct Args {
     /// Target entropy as a fraction of ln |A| (modern form with auto alpha).
     #[arg(long)]
     target_entropy_ratio: Option<f32>,
+    /// One CNN + LSTM encoder shared by the critics and read by the actor
+    /// (`SacConfig::shared_encoder`; not in the paper).
+    #[arg(long)]
+    shared_encoder: bool,
     /// Fixed temperature (turns the modern form's auto-tuning off).
     #[arg(long)]
     fixed_alpha: bool,
@@ -423,6 +427,7 @@ impl Args {
         if self.fixed_alpha {
             t.sac.auto_alpha = false;
         }
+        t.sac.shared_encoder |= self.shared_encoder;
         set!(self.warmup => t.warmup_steps);
         set!(self.gradient_steps => t.gradient_steps);
         set!(self.update_every => t.update_every);
