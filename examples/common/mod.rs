@@ -122,16 +122,18 @@ pub(crate) fn display_relative(path: &Path) -> String {
         .to_string()
 }
 
-/// The best shipped policy for `search`: `policies/pooled-3m-wait-ensemble8/` (an ensemble of
-/// eight runs of one recipe: the pooled-gradient expert behind K, a 3 m range image, Stop
-/// charged, each run's weights averaged; four learner seeds, each trained on the scenes before
-/// and after session 15; chosen by the rule fixed before it ran, docs/training.md "Session
-/// 16"), else `policies/pooled-3m-wait-ensemble4/` (its first four), else
+/// The best shipped policy for `search`: `policies/pooled-3m-shared-ensemble/` (an ensemble of
+/// three runs of one recipe: the pooled-gradient expert behind K, a 3 m range image, Stop
+/// charged, one encoder shared by the critics and read by the actor, each run's weights
+/// averaged; chosen by the rule fixed before it ran, docs/training.md "Session 17"), else
+/// `policies/pooled-3m-wait-ensemble8/` (eight runs of the recipe with separate encoders),
+/// else `policies/pooled-3m-wait-ensemble4/` (its first four), else
 /// `policies/pooled-3m-wait-ensemble/` (its first three), else `policies/pooled-3m-wait-avg/`
 /// (its first member), else `policies/pooled-3m/`, else `policies/pooled/`, else
 /// [`shipped_policy`].
 pub(crate) fn best_shipped_policy() -> Option<PathBuf> {
-    policy_if_present(policies_dir("pooled-3m-wait-ensemble8"))
+    policy_if_present(policies_dir("pooled-3m-shared-ensemble"))
+        .or_else(|| policy_if_present(policies_dir("pooled-3m-wait-ensemble8")))
         .or_else(|| policy_if_present(policies_dir("pooled-3m-wait-ensemble4")))
         .or_else(|| policy_if_present(policies_dir("pooled-3m-wait-ensemble")))
         .or_else(|| policy_if_present(policies_dir("pooled-3m-wait-avg")))

@@ -9,7 +9,7 @@
 //! reward, the Tradition (VFH+) decision, and the safety shield over a greedy policy.
 //! `policy_decision/sac_lite_<n>`: one decision of a trained-policy ensemble of `n` actors of
 //! the shipped lite network on the shipped frame (2 x 16 x 180 x 4 frames, 360 LiDAR
-//! columns); `n` = 1, 4 and 8, the sizes of the shipped single actors and ensembles.
+//! columns); `n` = 1, 3, 4 and 8, the sizes of the shipped single actors and ensembles.
 //!
 //! `GASNAV_CPU_PROBE=1` first prints the **CPU time** of a step and of each stage for S_r 4x4/30,
 //! S_r 8x8/120 and S_d 4x4/10 (this thread's run time from `/proc/thread-self/schedstat`, ns
@@ -216,7 +216,7 @@ fn policy_decisions(c: &mut Criterion) {
     }
     let spec = env.spec();
     let mut group = c.benchmark_group("policy_decision");
-    for n in [1u64, 4, 8] {
+    for n in [1u64, 3, 4, 8] {
         let actors = (0..n)
             .map(|seed| {
                 let mut rng = ChaCha8Rng::seed_from_u64(seed);
