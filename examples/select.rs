@@ -176,11 +176,8 @@ fn main() -> Result<()> {
     };
     // What a row is called: a kept actor by its training episode, a listed directory by its
     // place in `--candidates`.
-    let unit = if args.run.is_some() {
-        "episode"
-    } else {
-        "candidate"
-    };
+    let listed = args.run.is_none();
+    let unit = if listed { "candidate" } else { "episode" };
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
 
@@ -271,9 +268,10 @@ fn main() -> Result<()> {
             .map(|(snr, cr)| format!("{:.1} / {:.1}", 100.0 * snr, 100.0 * cr))
             .collect();
         let mark = if i == best { " **" } else { "" };
-        let label = match &args.run {
-            Some(_) => s.episode.to_string(),
-            None => format!("{}: {}", s.episode, common::display_relative(dir)),
+        let label = if listed {
+            format!("{}: {}", s.episode, common::display_relative(dir))
+        } else {
+            s.episode.to_string()
         };
         writeln!(
             table,

@@ -122,26 +122,32 @@ pub(crate) fn display_relative(path: &Path) -> String {
         .to_string()
 }
 
-/// The best shipped policy for `search`: `policies/pooled-3m-paper-schedule-ensemble/` (an
-/// ensemble of three runs of one recipe on the paper's 1,500 + 500 episodes: the pooled-gradient
-/// expert behind K, a 3 m range image, Stop charged, one encoder shared by the critics and read
-/// by the actor, each run's weights averaged; chosen by the rule fixed before it ran,
-/// docs/training.md "Session 17"), else `policies/pooled-3m-shared-ensemble/` (the recipe on
-/// 600 + 500 episodes), else `policies/pooled-3m-wait-ensemble8/` (eight runs of the recipe
-/// with separate encoders),
-/// else `policies/pooled-3m-wait-ensemble4/` (its first four), else
-/// `policies/pooled-3m-wait-ensemble/` (its first three), else `policies/pooled-3m-wait-avg/`
-/// (its first member), else `policies/pooled-3m/`, else `policies/pooled/`, else
-/// [`shipped_policy`].
+/// The shipped policies `search` prefers, best first (then [`shipped_policy`]):
+/// - `pooled-3m-paper-schedule-ensemble`: an ensemble of three runs of one recipe on the
+///   paper's 1,500 + 500 episodes (the pooled-gradient expert behind K, a 3 m range image, Stop
+///   charged, one encoder shared by the critics and read by the actor, each run's weights
+///   averaged), chosen by the rule fixed before it ran (docs/training.md, "Session 17");
+/// - `pooled-3m-shared-ensemble`: the recipe on 600 + 500 episodes;
+/// - `pooled-3m-wait-ensemble8`: eight runs of the recipe with separate encoders;
+/// - `pooled-3m-wait-ensemble4` and `pooled-3m-wait-ensemble`: its first four and three;
+/// - `pooled-3m-wait-avg` (its first member), `pooled-3m`, `pooled`.
+const SHIPPED_PREFERENCE: [&str; 8] = [
+    "pooled-3m-paper-schedule-ensemble",
+    "pooled-3m-shared-ensemble",
+    "pooled-3m-wait-ensemble8",
+    "pooled-3m-wait-ensemble4",
+    "pooled-3m-wait-ensemble",
+    "pooled-3m-wait-avg",
+    "pooled-3m",
+    "pooled",
+];
+
+/// The best shipped policy for `search`: the first of [`SHIPPED_PREFERENCE`] under
+/// `policies/` that holds a policy, else [`shipped_policy`].
 pub(crate) fn best_shipped_policy() -> Option<PathBuf> {
-    policy_if_present(policies_dir("pooled-3m-paper-schedule-ensemble"))
-        .or_else(|| policy_if_present(policies_dir("pooled-3m-shared-ensemble")))
-        .or_else(|| policy_if_present(policies_dir("pooled-3m-wait-ensemble8")))
-        .or_else(|| policy_if_present(policies_dir("pooled-3m-wait-ensemble4")))
-        .or_else(|| policy_if_present(policies_dir("pooled-3m-wait-ensemble")))
-        .or_else(|| policy_if_present(policies_dir("pooled-3m-wait-avg")))
-        .or_else(|| policy_if_present(policies_dir("pooled-3m")))
-        .or_else(|| policy_if_present(policies_dir("pooled")))
+    SHIPPED_PREFERENCE
+        .iter()
+        .find_map(|name| policy_if_present(policies_dir(name)))
         .or_else(shipped_policy)
 }
 
