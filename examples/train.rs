@@ -47,8 +47,8 @@ use gasnav::sac::{
 use gasnav::sim::Action;
 use gasnav::task::{
     EpisodeOutcome, EvaluationConfig, FootprintGuard, GasSearchEnv, GuidanceMode, Policy,
-    PolicyInput, Preset, RewardGoal, START_ESCAPE_STEPS, SacPolicy, SeedRole, SensorNoiseConfig,
-    Shielded, TableMode, TaskConfig, TaskError, evaluate, training_seed,
+    PolicyInput, Preset, RewardDistance, RewardGoal, START_ESCAPE_STEPS, SacPolicy, SeedRole,
+    SensorNoiseConfig, Shielded, TableMode, TaskConfig, TaskError, evaluate, training_seed,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
@@ -84,6 +84,24 @@ impl From<RewardGoalArg> for RewardGoal {
         match a {
             RewardGoalArg::Guidance => Self::Guidance,
             RewardGoalArg::Source => Self::Source,
+        }
+    }
+}
+
+/// `--reward-distance` (gasnav-task's `RewardDistance`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum RewardDistanceArg {
+    /// The straight distance and the goal's bearing (the paper).
+    Euclidean,
+    /// Along the shortest free path to the goal (not in the paper).
+    Geodesic,
+}
+
+impl From<RewardDistanceArg> for RewardDistance {
+    fn from(a: RewardDistanceArg) -> Self {
+        match a {
+            RewardDistanceArg::Euclidean => Self::Euclidean,
+            RewardDistanceArg::Geodesic => Self::Geodesic,
         }
     }
 }
@@ -157,6 +175,10 @@ struct TrainConfig {
     /// `TaskGuidanceConfig::reward_goal`): `None` = the local goal behind K, the paper;
     /// `source` pays for approaching the true source whatever the guidance.
     reward_goal: Option<RewardGoal>,
+    /// How the reward measures progress to that goal in every phase (gasnav-task's
+    /// `TaskGuidanceConfig::reward_distance`): `None` = the straight distance, the paper;
+    /// `geodesic` = along the shortest free path.
+    reward_distance: Option<RewardDistance>,
     /// Noise on every gas reading in every phase and in the periodic evaluations (gasnav-task's
     /// `TaskConfig::sensor_noise`; not in the paper). `None` = ideal sensors, the paper.
     sensor_noise: Option<SensorNoiseConfig>,
@@ -214,6 +236,7 @@ impl Default for TrainConfig {
             shield_penalty: None,
             success_reward: None,
             reward_goal: None,
+            reward_distance: None,
             sensor_noise: None,
             expert: None,
             phase1_expert: None,
@@ -356,6 +379,10 @@ struct Args {
     /// or `source` (the true source; not in the paper).
     #[arg(long, value_enum)]
     reward_goal: Option<RewardGoalArg>,
+    /// How the reward measures progress: `euclidean` (the straight distance, the paper) or
+    /// `geodesic` (along the shortest free path through the room; not in the paper).
+    #[arg(long, value_enum)]
+    reward_distance: Option<RewardDistanceArg>,
     /// Additive Gaussian noise on every gas reading, in every phase and in the periodic
     /// evaluations (not in the paper; default 0).
     #[arg(long)]
@@ -457,6 +484,10 @@ impl Args {
         c.shield_penalty = self.shield_penalty.or(c.shield_penalty);
         c.success_reward = self.success_reward.or(c.success_reward);
         c.reward_goal = self.reward_goal.map(RewardGoal::from).or(c.reward_goal);
+        c.reward_distance = self
+            .reward_distance
+            .map(RewardDistance::from)
+            .or(c.reward_distance);
         if let Some(std) = self.sensor_noise {
             c.sensor_noise
                 .get_or_insert_with(SensorNoiseConfig::default)
@@ -544,6 +575,9 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
         t.episode.start_escape_steps = c.start_escape_steps;
         if let Some(g) = c.reward_goal {
             t.guidance.reward_goal = g;
+        }
+        if let Some(d) = c.reward_distance {
+            t.guidance.reward_distance = d;
         }
         if let Some(n) = c.sensor_noise {
             t.sensor_noise = n;

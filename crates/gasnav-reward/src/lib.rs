@@ -10,4 +10,4 @@ mod reward;
 
 pub use config::RewardConfig;
 pub use error::{Result, RewardError};
-pub use reward::{Reward, RewardInput, RewardTerms};
+pub use reward::{PathProgress, Reward, RewardInput, RewardTerms};

@@ -17,6 +17,11 @@
 //! - wait term (not in the paper; 0 by default): `wait_reward` on a step where the robot
 //!   neither moved nor turned ([`RewardConfig::is_wait`]), else 0.
 //!
+//! [`Reward::evaluate_along`] (not in the paper) measures the guide and yaw terms along a path
+//! instead: progress is the decrease of the path length to the goal ([`PathProgress`], e.g. the
+//! shortest free path of gasnav-sim's `PathField`), and the heading error is to a point on the
+//! path ahead of the robot, so a detour around an obstacle is paid as it is driven.
+//!
 //! When the expert moves the local goal between two steps, both distances
 //! and both heading errors are measured to the **new** goal `g_t`, so the
 //! dense terms measure the robot's motion only, not the expert's jump. A goal
@@ -46,6 +51,20 @@ pub struct RewardInput {
     pub collided: bool,
 }
 
+/// The guide and yaw terms' quantities measured along a path to the goal (not in the paper):
+/// the input of [`Reward::evaluate_along`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PathProgress {
+    /// Path length from the robot centre to the goal at t - 1, metres.
+    pub length_before_m: f64,
+    /// Path length from the robot centre to the goal at t, metres.
+    pub length_after_m: f64,
+    /// The point on the path the heading error is measured to at t - 1 (map frame).
+    pub heading_target_before: Point2<f64>,
+    /// The point on the path the heading error is measured to at t.
+    pub heading_target_after: Point2<f64>,
+}
+
 /// Every term of one step's reward, plus the quantities they came from.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RewardTerms {
@@ -61,13 +80,15 @@ pub struct RewardTerms {
     pub wait: f64,
     /// `yaw + obstacle + guide + step + wait` (Eq. 9 plus the wait term).
     pub total: f64,
-    /// Heading error to the goal at t - 1, radians in (-pi, pi].
+    /// Heading error to the goal (along a path: to its heading target) at t - 1, radians in
+    /// (-pi, pi].
     pub yaw_error_before_rad: f64,
-    /// Heading error to the goal at t, radians in (-pi, pi].
+    /// Heading error to the goal (along a path: to its heading target) at t, radians in (-pi, pi].
     pub yaw_error_after_rad: f64,
-    /// Distance from the robot centre to the goal at t - 1, metres.
+    /// Distance from the robot centre to the goal at t - 1 (along a path: the path length),
+    /// metres.
     pub goal_distance_before_m: f64,
-    /// Distance from the robot centre to the goal at t, metres.
+    /// Distance from the robot centre to the goal at t (along a path: the path length), metres.
     pub goal_distance_after_m: f64,
     /// The robot arrived within L_g of the goal during the step (outside at t - 1, inside at
     /// t; the guide term is r_goal).
@@ -156,6 +177,39 @@ impl Reward {
     /// # Errors
     /// [`RewardError::InvalidInput`] for a non-finite pose or goal, or a NaN / `-inf` clearance.
     pub fn evaluate(&self, input: &RewardInput) -> Result<RewardTerms> {
+        self.evaluate_inner(input, None)
+    }
+
+    /// Evaluates Eq. 9–12 (and the wait term) with the guide term's distances and the yaw
+    /// term's heading errors taken along `path` (not in the paper). Reaching the goal (r_goal)
+    /// is still the straight distance within L_g, as in [`Self::evaluate`].
+    ///
+    /// # Errors
+    /// As [`Self::evaluate`], and [`RewardError::InvalidInput`] for a non-finite or negative
+    /// path length or a non-finite heading target.
+    pub fn evaluate_along(&self, input: &RewardInput, path: &PathProgress) -> Result<RewardTerms> {
+        for (what, length) in [
+            ("path length_before_m", path.length_before_m),
+            ("path length_after_m", path.length_after_m),
+        ] {
+            if !(length.is_finite() && length >= 0.0) {
+                return Err(RewardError::InvalidInput {
+                    what,
+                    value: length,
+                    extra: " or negative",
+                });
+            }
+        }
+        check_point("path heading_target_before", &path.heading_target_before)?;
+        check_point("path heading_target_after", &path.heading_target_after)?;
+        self.evaluate_inner(input, Some(path))
+    }
+
+    fn evaluate_inner(
+        &self,
+        input: &RewardInput,
+        path: Option<&PathProgress>,
+    ) -> Result<RewardTerms> {
         check_pose("pose_before", &input.pose_before)?;
         check_pose("pose_after", &input.pose_after)?;
         check_point("goal_before", &input.goal_before)?;
@@ -172,8 +226,17 @@ impl Reward {
         let goal = input.goal_after;
         let position_before = Point2::from(input.pose_before.translation.vector);
         let position_after = Point2::from(input.pose_after.translation.vector);
-        let distance_before = (goal - position_before).norm();
-        let distance_after = (goal - position_after).norm();
+        let straight_before = (goal - position_before).norm();
+        let straight_after = (goal - position_after).norm();
+        let (distance_before, distance_after, target_before, target_after) = match path {
+            Some(p) => (
+                p.length_before_m,
+                p.length_after_m,
+                p.heading_target_before,
+                p.heading_target_after,
+            ),
+            None => (straight_before, straight_after, goal, goal),
+        };
 
         let collision = input.collided || clearance <= 0.0;
         let obstacle = if collision {
@@ -184,14 +247,14 @@ impl Reward {
             0.0
         };
 
-        let yaw_error_before = self.yaw_error_rad(&input.pose_before, &goal);
-        let yaw_error_after = self.yaw_error_rad(&input.pose_after, &goal);
+        let yaw_error_before = self.yaw_error_rad(&input.pose_before, &target_before);
+        let yaw_error_after = self.yaw_error_rad(&input.pose_after, &target_after);
         let yaw = c.yaw_gain * (yaw_error_before.abs() - yaw_error_after.abs());
 
         // Reaching is arriving: a goal that was already within L_g before the step (e.g. one
         // just proposed next to the robot) pays no r_goal, or standing still would farm it.
         let goal_reached =
-            distance_after < c.goal_tolerance_m && distance_before >= c.goal_tolerance_m;
+            straight_after < c.goal_tolerance_m && straight_before >= c.goal_tolerance_m;
         let guide = if goal_reached {
             c.goal_reward
         } else {

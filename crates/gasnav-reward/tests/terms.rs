@@ -5,7 +5,7 @@
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
 use approx::assert_abs_diff_eq;
-use gasnav_reward::{Reward, RewardConfig, RewardError, RewardInput};
+use gasnav_reward::{PathProgress, Reward, RewardConfig, RewardError, RewardInput};
 use nalgebra::{Isometry2, Point2, Vector2};
 
 fn pose(x: f64, y: f64, yaw: f64) -> Isometry2<f64> {
@@ -364,4 +364,94 @@ fn config_and_terms_serialise() {
     let terms = reward().evaluate(&base()).unwrap();
     let json = serde_json::to_string(&terms).unwrap();
     assert!(json.contains("\"guide\"") && json.contains("\"total\""));
+}
+
+#[test]
+fn a_straight_path_gives_the_paper_terms_bit_for_bit() {
+    let r = reward();
+    let mut input = base();
+    input.pose_after = pose(0.2, 0.05, 0.3);
+    let goal = input.goal_after;
+    let straight = PathProgress {
+        length_before_m: (goal - Point2::new(0.0, 0.0)).norm(),
+        length_after_m: (goal - Point2::new(0.2, 0.05)).norm(),
+        heading_target_before: goal,
+        heading_target_after: goal,
+    };
+    assert_eq!(
+        r.evaluate_along(&input, &straight).unwrap(),
+        r.evaluate(&input).unwrap()
+    );
+}
+
+#[test]
+fn a_detour_along_the_path_is_paid_while_it_is_driven() {
+    let r = reward();
+    // A box between the robot and the goal at (3, 0): the path leaves via (0.5, 1).
+    let mut input = base();
+    input.pose_before = pose(0.0, 0.0, FRAC_PI_2);
+    input.pose_after = pose(0.0, 0.1, FRAC_PI_2);
+    let straight = r.evaluate(&input).unwrap();
+    assert!(straight.guide < 0.0, "the straight terms charge the detour");
+    assert!(straight.yaw < 0.0);
+    let path = PathProgress {
+        length_before_m: 4.0,
+        length_after_m: 3.9,
+        heading_target_before: Point2::new(0.0, 0.5),
+        heading_target_after: Point2::new(0.0, 0.6),
+    };
+    let t = r.evaluate_along(&input, &path).unwrap();
+    assert_abs_diff_eq!(t.guide, 0.07 * 0.1, epsilon = 1e-12);
+    assert_abs_diff_eq!(t.yaw, 0.0, epsilon = 1e-12);
+    assert_abs_diff_eq!(t.goal_distance_before_m, 4.0);
+    assert_abs_diff_eq!(t.goal_distance_after_m, 3.9);
+    assert!(!t.goal_reached);
+    // Reaching the goal is still the straight distance within L_g.
+    let mut arrive = base();
+    arrive.pose_before = pose(2.7, 0.0, 0.0);
+    arrive.pose_after = pose(2.85, 0.0, 0.0);
+    let path = PathProgress {
+        length_before_m: 0.3,
+        length_after_m: 0.15,
+        heading_target_before: arrive.goal_after,
+        heading_target_after: arrive.goal_after,
+    };
+    let t = r.evaluate_along(&arrive, &path).unwrap();
+    assert!(t.goal_reached);
+    assert_abs_diff_eq!(t.guide, 5.0);
+}
+
+#[test]
+fn bad_path_quantities_are_typed_errors() {
+    let r = reward();
+    let input = base();
+    let good = PathProgress {
+        length_before_m: 3.0,
+        length_after_m: 3.0,
+        heading_target_before: input.goal_after,
+        heading_target_after: input.goal_after,
+    };
+    for bad in [
+        PathProgress {
+            length_before_m: f64::NAN,
+            ..good
+        },
+        PathProgress {
+            length_after_m: -1.0,
+            ..good
+        },
+        PathProgress {
+            length_after_m: f64::INFINITY,
+            ..good
+        },
+        PathProgress {
+            heading_target_after: Point2::new(f64::NAN, 0.0),
+            ..good
+        },
+    ] {
+        assert!(matches!(
+            r.evaluate_along(&input, &bad),
+            Err(RewardError::InvalidInput { .. })
+        ));
+    }
 }

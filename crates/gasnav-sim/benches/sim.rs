@@ -1,11 +1,12 @@
 //! Criterion benchmarks: LiDAR casters per full 16 x 1800 scan, clearance, world step, scene
-//! generation, the start escape check.
+//! generation, the start escape check, the shortest-free-path field of the geodesic reward.
 #![allow(clippy::unwrap_used, reason = "benchmark setup")]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use gasnav_sim::{
     Action, EscapeCheck, FastCaster, LidarCaster, LidarConfig, LidarScan, Obstacle, ObstacleKind,
-    ParryCaster, Pose2, RobotModel, Room, Scene, SceneConfig, World, WorldConfig, scan_with,
+    OccupancyGrid, ParryCaster, PathField, Pose2, RobotModel, Room, Scene, SceneConfig, World,
+    WorldConfig, scan_with,
 };
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -146,6 +147,35 @@ fn escape(c: &mut Criterion) {
     }
 }
 
+/// The geodesic reward's per-goal cost: rasterise at 5 cm with the robot radius, then Dijkstra
+/// from the source; and one step's queries (two lengths and two lookaheads).
+fn path_field(c: &mut Criterion) {
+    for (name, scene) in scenes() {
+        c.bench_function(&format!("path_field_build/{name}"), |b| {
+            b.iter(|| {
+                let grid =
+                    OccupancyGrid::build(&scene.room, black_box(&scene.obstacles), 0.05, 0.1)
+                        .unwrap();
+                PathField::new(grid, &scene.source).unwrap()
+            });
+        });
+        let grid = OccupancyGrid::build(&scene.room, &scene.obstacles, 0.05, 0.1).unwrap();
+        let field = PathField::new(grid, &scene.source).unwrap();
+        let start = scene.start.position();
+        c.bench_function(&format!("path_field_step_queries/{name}"), |b| {
+            b.iter(|| {
+                let p = black_box(start);
+                (
+                    field.length_m(&p),
+                    field.length_m(&p),
+                    field.lookahead(&p, 0.5),
+                    field.lookahead(&p, 0.5),
+                )
+            });
+        });
+    }
+}
+
 /// Process CPU seconds (user + system) from /proc/self/stat (Linux; clock ticks of 10 ms).
 fn cpu_seconds() -> Option<f64> {
     let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
@@ -219,5 +249,7 @@ fn cpu_per_call(mut f: impl FnMut()) -> Option<(f64, u32)> {
     }
 }
 
-criterion_group!(benches, cpu_probe, casters, queries, generation, escape);
+criterion_group!(
+    benches, cpu_probe, casters, queries, generation, escape, path_field
+);
 criterion_main!(benches);

@@ -92,6 +92,29 @@ pub enum RewardGoal {
     Source,
 }
 
+/// How the reward's guide and yaw terms (Eq. 11–12) measure progress to the reward goal.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RewardDistance {
+    /// The straight distance to the goal and the bearing of the goal (the paper).
+    #[default]
+    Euclidean,
+    /// Along the shortest free path to the goal (not in the paper; the geodesic reward of
+    /// point-goal navigation): the guide term pays the decrease of the path length through the
+    /// room's free cells ([`PATH_CELL_M`] cells, obstacles and walls grown by the reward's
+    /// `robot_radius_m`, from the layout at the time the goal is set), the yaw term turning
+    /// toward the point [`PATH_LOOKAHEAD_M`] along that path. A step where either end has no
+    /// free path to the goal falls back to the straight terms. Privileged information in the
+    /// training signal only: the policy never sees it.
+    Geodesic,
+}
+
+/// Cell side of [`RewardDistance::Geodesic`]'s path field, m.
+pub const PATH_CELL_M: f64 = 0.05;
+
+/// How far along the path [`RewardDistance::Geodesic`]'s yaw term looks, m.
+pub const PATH_LOOKAHEAD_M: f64 = 0.5;
+
 /// Guidance: the mode and the expert it uses.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -112,6 +135,8 @@ pub struct TaskGuidanceConfig {
     /// What the reward measures progress to (a training knob: SNR, CR and NT do not depend on
     /// it).
     pub reward_goal: RewardGoal,
+    /// How the reward measures progress to that goal (a training knob, like `reward_goal`).
+    pub reward_distance: RewardDistance,
 }
 
 /// Lower bound on GFOA's Eq. 1 step used by the task, m: above the goal tolerance L_g (0.2 m),
@@ -132,6 +157,7 @@ impl Default for TaskGuidanceConfig {
             goal_reached_m: 0.2,
             wall_margin_m: 0.15,
             reward_goal: RewardGoal::Guidance,
+            reward_distance: RewardDistance::Euclidean,
         }
     }
 }
@@ -542,6 +568,19 @@ mod tests {
             RewardGoal::Guidance
         );
         assert!(TaskConfig::from_toml_str("[guidance]\nreward_goal = \"nearest\"\n").is_err());
+    }
+
+    #[test]
+    fn reward_distance_parses_and_defaults_to_the_papers() {
+        assert_eq!(
+            TaskConfig::default().guidance.reward_distance,
+            RewardDistance::Euclidean
+        );
+        let c = TaskConfig::from_toml_str("[guidance]\nreward_distance = \"geodesic\"\n").unwrap();
+        assert_eq!(c.guidance.reward_distance, RewardDistance::Geodesic);
+        assert!(
+            TaskConfig::from_toml_str("[guidance]\nreward_distance = \"manhattan\"\n").is_err()
+        );
     }
 
     #[test]

@@ -23,7 +23,10 @@
 //! [`crate::seeds`]), so one seed gives a bit-identical episode for the same actions.
 //! Per-step work allocates nothing; per-episode work (scene generation, world, plume) does.
 
-use crate::config::{GuidanceMode, PlumeModelConfig, RewardGoal, TaskConfig};
+use crate::config::{
+    GuidanceMode, PATH_CELL_M, PATH_LOOKAHEAD_M, PlumeModelConfig, RewardDistance, RewardGoal,
+    TaskConfig,
+};
 use crate::error::{Result, TaskError};
 use crate::info::{RingReading, StepInfo};
 use crate::metrics::{EpisodeOutcome, EpisodeSummary};
@@ -37,10 +40,11 @@ use gasnav_plume::{
     Bounds2, ConcentrationField, FilamentModel, GaussianPlume, Grid2, GridPlume, IsotropicGaussian,
     ObstacleMask, SensorRing,
 };
-use gasnav_reward::{Reward, RewardInput};
+use gasnav_reward::{PathProgress, Reward, RewardInput};
 use gasnav_sac::{Environment, ObservationSpec, StepOutcome};
 use gasnav_sim::{
-    Action, EscapeCheck, FastCaster, LidarScan, Pose2, RobotModel, Scene, World, scan_with,
+    Action, EscapeCheck, FastCaster, LidarScan, PathField, Pose2, RobotModel, Scene, World,
+    scan_with,
 };
 use nalgebra::{Isometry3, Point2, Point3, Vector2};
 use rand_chacha::ChaCha8Rng;
@@ -89,6 +93,37 @@ struct Episode {
     steps_on_goal: u32,
     done: bool,
     totals: Totals,
+    /// Path lengths to the reward goal ([`RewardDistance::Geodesic`]), built at the first step
+    /// measured against that goal.
+    path_field: Option<PathField>,
+}
+
+impl Episode {
+    /// The guide and yaw terms' quantities along the shortest free path to `goal`, from
+    /// `before` to `after` ([`RewardDistance::Geodesic`]); `None` where either end has no free
+    /// path. Rebuilds the path field when the goal moved.
+    fn path_progress(
+        &mut self,
+        goal: &Point2<f64>,
+        inflation_m: f64,
+        before: &Point2<f64>,
+        after: &Point2<f64>,
+    ) -> Result<Option<PathProgress>> {
+        let field = match self.path_field.take() {
+            Some(field) if field.goal() == *goal => field,
+            _ => PathField::new(self.world.occupancy(PATH_CELL_M, inflation_m)?, goal)?,
+        };
+        let progress = (|| {
+            Some(PathProgress {
+                length_before_m: field.length_m(before)?,
+                length_after_m: field.length_m(after)?,
+                heading_target_before: field.lookahead(before, PATH_LOOKAHEAD_M)?,
+                heading_target_after: field.lookahead(after, PATH_LOOKAHEAD_M)?,
+            })
+        })();
+        self.path_field = Some(field);
+        Ok(progress)
+    }
 }
 
 /// The gas-source-search environment (see the module docs for one step).
@@ -509,6 +544,7 @@ impl GasSearchEnv {
                 initial_distance_m,
                 min_clearance_m: f64::INFINITY,
             },
+            path_field: None,
         });
         self.info.step = 0;
         self.info.episode_seed = seed;
@@ -556,14 +592,32 @@ impl GasSearchEnv {
             RewardGoal::Guidance => self.info.goal,
             RewardGoal::Source => self.info.source,
         };
-        let terms = self.reward.evaluate(&RewardInput {
+        let input = RewardInput {
             pose_before: pose_before.to_isometry2(),
             pose_after: self.info.pose.to_isometry2(),
             goal_before: goal,
             goal_after: goal,
             clearance_m: self.info.clearance_m,
             collided: report.collided,
-        })?;
+        };
+        let path = match self.config.guidance.reward_distance {
+            RewardDistance::Euclidean => None,
+            RewardDistance::Geodesic => {
+                let Some(episode) = self.episode.as_mut() else {
+                    return Err(TaskError::NotReset);
+                };
+                episode.path_progress(
+                    &goal,
+                    self.config.reward.robot_radius_m,
+                    &pose_before.position(),
+                    &self.info.pose.position(),
+                )?
+            }
+        };
+        let terms = match path {
+            Some(path) => self.reward.evaluate_along(&input, &path)?,
+            None => self.reward.evaluate(&input)?,
+        };
         let outcome = if report.collided {
             Some(EpisodeOutcome::Collision)
         } else if self.info.distance_to_source_m < self.config.episode.success_radius_m {

@@ -23,8 +23,8 @@ mod vfh;
 
 pub use config::{
     DEFAULT_GFOA_MIN_STEP_M, EpisodeConfig, GridModelConfig, GuidanceMode, ImageConfig,
-    PlumeModelConfig, RewardGoal, START_ESCAPE_STEPS, SensorNoiseConfig, TaskConfig,
-    TaskGuidanceConfig,
+    PATH_CELL_M, PATH_LOOKAHEAD_M, PlumeModelConfig, RewardDistance, RewardGoal,
+    START_ESCAPE_STEPS, SensorNoiseConfig, TaskConfig, TaskGuidanceConfig,
 };
 pub use env::{GasSearchEnv, SeedRole};
 pub use episode_csv::{EPISODE_CSV_HEADER, episodes_from_csv, episodes_to_csv, write_episodes_csv};

@@ -462,3 +462,59 @@ fn a_start_the_robot_cannot_leave_is_redrawn() {
         );
     }
 }
+
+/// With `reward_distance = "geodesic"` the frames and the episode are those of the straight
+/// reward, step for step; the guide terms add up to the decrease of the shortest free path to
+/// the source over the episode (the terms telescope), which the straight terms do not.
+#[test]
+fn geodesic_reward_changes_the_reward_only_and_telescopes_along_the_path() {
+    use gasnav_sim::PathField;
+    use gasnav_task::{PATH_CELL_M, RewardDistance, RewardGoal};
+    let mut base = gasnav_task::preset_config("sr-4x4-30").unwrap();
+    base.guidance.reward_goal = RewardGoal::Source;
+    let mut geodesic_config = base.clone();
+    geodesic_config.guidance.reward_distance = RewardDistance::Geodesic;
+    let mut straight = GasSearchEnv::new(base).unwrap();
+    let mut geodesic = GasSearchEnv::new(geodesic_config.clone()).unwrap();
+    let mut rewards_differ = false;
+    let mut telescoped = 0;
+    for seed in 0..4 {
+        straight.reset(seed).unwrap();
+        geodesic.reset(seed).unwrap();
+        let world = geodesic.world().unwrap();
+        let grid = world
+            .occupancy(PATH_CELL_M, geodesic_config.reward.robot_radius_m)
+            .unwrap();
+        let field = PathField::new(grid, &world.source()).unwrap();
+        let start = field.length_m(&geodesic.info().pose.position());
+        let mut guide_sum = 0.0;
+        let mut every_step_along_the_path = true;
+        for t in 0..40 {
+            assert_eq!(straight.frame(), geodesic.frame(), "seed {seed}, step {t}");
+            let action = [0, 0, 0, 1, 0, 0, 2, 0][t % 8];
+            let a = straight.step(action).unwrap();
+            let b = geodesic.step(action).unwrap();
+            assert_eq!(
+                (a.terminated, a.truncated),
+                (b.terminated, b.truncated),
+                "seed {seed}, step {t}"
+            );
+            rewards_differ |= a.reward != b.reward;
+            let terms = geodesic.info().reward.unwrap();
+            guide_sum += terms.guide;
+            every_step_along_the_path &=
+                !terms.goal_reached && field.length_m(&geodesic.info().pose.position()).is_some();
+            if b.terminated || b.truncated {
+                break;
+            }
+        }
+        let end = field.length_m(&geodesic.info().pose.position());
+        if let (Some(start), Some(end), true) = (start, end, every_step_along_the_path) {
+            let gain = geodesic_config.reward.guide_gain;
+            approx::assert_abs_diff_eq!(guide_sum, gain * (start - end), epsilon = 1e-9);
+            telescoped += 1;
+        }
+    }
+    assert!(telescoped >= 2, "only {telescoped} episodes checked");
+    assert!(rewards_differ, "the path reward made no difference");
+}

@@ -1,0 +1,363 @@
+//! Shortest free-path lengths to one goal over an [`OccupancyGrid`] (8-connected Dijkstra).
+//!
+//! The field holds, for every cell, the length of the shortest path from the cell's centre to
+//! the goal through free cells: orthogonal moves cost one cell side, diagonal moves `sqrt(2)`
+//! sides and may not cut the corner of an occupied cell. The goal's own cell is the seed (at the
+//! distance from its centre to the goal) even when it is occupied, so a goal next to a box still
+//! has a field. A point's path length is the best over the free cells near it of the cell's value
+//! plus the straight segment to its centre; a point with no reachable cell within
+//! [`PathField::QUERY_RADIUS_CELLS`] has none.
+
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+use nalgebra::Point2;
+
+use crate::error::{Result, SimError};
+use crate::grid::OccupancyGrid;
+
+/// Path lengths to a goal over a rasterised room (the geodesic distance of point-goal
+/// navigation).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PathField {
+    grid: OccupancyGrid,
+    goal: Point2<f64>,
+    goal_cell: Option<(usize, usize)>,
+    /// Per cell, row-major like the grid: path length to the goal, m (`+inf`: unreachable).
+    lengths_m: Vec<f64>,
+}
+
+/// A cell on Dijkstra's frontier, ordered so that [`BinaryHeap`] pops the shortest first.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Frontier {
+    length_m: f64,
+    index: usize,
+}
+
+impl Eq for Frontier {}
+
+impl Ord for Frontier {
+    fn cmp(&self, other: &Self) -> Ordering {
+        other
+            .length_m
+            .total_cmp(&self.length_m)
+            .then_with(|| other.index.cmp(&self.index))
+    }
+}
+
+impl PartialOrd for Frontier {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// The eight neighbour offsets, orthogonal first, and whether each is diagonal.
+const NEIGHBOURS: [(isize, isize, bool); 8] = [
+    (-1, 0, false),
+    (1, 0, false),
+    (0, -1, false),
+    (0, 1, false),
+    (-1, -1, true),
+    (1, -1, true),
+    (-1, 1, true),
+    (1, 1, true),
+];
+
+impl PathField {
+    /// How far (in cells) a query looks for a reachable cell around the point's own.
+    pub const QUERY_RADIUS_CELLS: usize = 3;
+
+    /// Runs Dijkstra from `goal` over `grid`'s free cells. A goal outside the grid gives a field
+    /// where nothing is reachable.
+    ///
+    /// # Errors
+    /// [`SimError::NonFinite`] for a non-finite goal.
+    pub fn new(grid: OccupancyGrid, goal: &Point2<f64>) -> Result<Self> {
+        if !(goal.x.is_finite() && goal.y.is_finite()) {
+            return Err(SimError::NonFinite { what: "path goal" });
+        }
+        let mut lengths_m = vec![f64::INFINITY; grid.cells.len()];
+        let goal_cell = grid.cell_of(goal);
+        let mut field = Self {
+            grid,
+            goal: *goal,
+            goal_cell,
+            lengths_m: Vec::new(),
+        };
+        if let Some((gx, gy)) = goal_cell {
+            let seed = gy * field.grid.width + gx;
+            let mut heap = BinaryHeap::new();
+            let start = (field.grid.center_of(gx, gy) - goal).norm();
+            if let Some(l) = lengths_m.get_mut(seed) {
+                *l = start;
+            }
+            heap.push(Frontier {
+                length_m: start,
+                index: seed,
+            });
+            let side = field.grid.resolution_m;
+            while let Some(Frontier { length_m, index }) = heap.pop() {
+                if lengths_m.get(index).is_some_and(|&l| length_m > l) {
+                    continue;
+                }
+                let (x, y) = (index % field.grid.width, index / field.grid.width);
+                for (dx, dy, diagonal) in NEIGHBOURS {
+                    let Some((nx, ny)) = field.free_neighbour(x, y, dx, dy) else {
+                        continue;
+                    };
+                    if diagonal
+                        && (field.free_neighbour(x, y, dx, 0).is_none()
+                            || field.free_neighbour(x, y, 0, dy).is_none())
+                    {
+                        continue;
+                    }
+                    let step = if diagonal {
+                        side * std::f64::consts::SQRT_2
+                    } else {
+                        side
+                    };
+                    let n = ny * field.grid.width + nx;
+                    let candidate = length_m + step;
+                    if let Some(l) = lengths_m.get_mut(n)
+                        && candidate < *l
+                    {
+                        *l = candidate;
+                        heap.push(Frontier {
+                            length_m: candidate,
+                            index: n,
+                        });
+                    }
+                }
+            }
+        }
+        field.lengths_m = lengths_m;
+        Ok(field)
+    }
+
+    /// The goal the lengths lead to.
+    #[must_use]
+    pub const fn goal(&self) -> Point2<f64> {
+        self.goal
+    }
+
+    /// The grid the field was computed on.
+    #[must_use]
+    pub const fn grid(&self) -> &OccupancyGrid {
+        &self.grid
+    }
+
+    /// Path length from cell (`ix`, `iy`)'s centre to the goal, m; `None` when unreachable or
+    /// outside the grid.
+    #[must_use]
+    pub fn cell_length_m(&self, ix: usize, iy: usize) -> Option<f64> {
+        if ix >= self.grid.width {
+            return None;
+        }
+        self.lengths_m
+            .get(iy * self.grid.width + ix)
+            .copied()
+            .filter(|l| l.is_finite())
+    }
+
+    /// Path length from `p` to the goal, m: the straight distance when `p` shares a cell
+    /// neighbourhood with the goal, else the best reachable cell near `p` plus the segment to
+    /// its centre. `None` when no cell within [`Self::QUERY_RADIUS_CELLS`] reaches the goal (or
+    /// `p` is not finite or outside the grid).
+    #[must_use]
+    pub fn length_m(&self, p: &Point2<f64>) -> Option<f64> {
+        self.nearest(p).map(|(_, length)| length)
+    }
+
+    /// The point `lookahead_m` of path ahead of `p` (the goal itself when the path is shorter):
+    /// from the best cell near `p`, steepest descent through the field, one cell at a time.
+    /// `None` where [`Self::length_m`] is `None`.
+    #[must_use]
+    pub fn lookahead(&self, p: &Point2<f64>, lookahead_m: f64) -> Option<Point2<f64>> {
+        let (cell, length) = self.nearest(p)?;
+        if length <= lookahead_m {
+            return Some(self.goal);
+        }
+        let Some((mut x, mut y)) = cell else {
+            return Some(self.goal);
+        };
+        let mut travelled = (self.grid.center_of(x, y) - p).norm();
+        while travelled < lookahead_m && Some((x, y)) != self.goal_cell {
+            let here = self.cell_length_m(x, y)?;
+            let mut best: Option<(usize, usize, f64)> = None;
+            for (dx, dy, _) in NEIGHBOURS {
+                let Some((nx, ny)) = offset(x, y, dx, dy) else {
+                    continue;
+                };
+                if let Some(l) = self.cell_length_m(nx, ny)
+                    && l < here
+                    && best.is_none_or(|(_, _, b)| l < b)
+                {
+                    best = Some((nx, ny, l));
+                }
+            }
+            let Some((nx, ny, l)) = best else {
+                break;
+            };
+            travelled += here - l;
+            (x, y) = (nx, ny);
+        }
+        if Some((x, y)) == self.goal_cell {
+            return Some(self.goal);
+        }
+        Some(self.grid.center_of(x, y))
+    }
+
+    /// The best reachable cell near `p` (`None` for the goal itself) and `p`'s path length.
+    fn nearest(&self, p: &Point2<f64>) -> Option<(Option<(usize, usize)>, f64)> {
+        let (cx, cy) = self.grid.cell_of(p)?;
+        let r = Self::QUERY_RADIUS_CELLS as isize;
+        for radius in 1..=r {
+            let mut best: Option<(Option<(usize, usize)>, f64)> = None;
+            for dy in -radius..=radius {
+                for dx in -radius..=radius {
+                    let Some((nx, ny)) = offset(cx, cy, dx, dy) else {
+                        continue;
+                    };
+                    if Some((nx, ny)) == self.goal_cell {
+                        let straight = (self.goal - p).norm();
+                        if best.is_none_or(|(_, b)| straight < b) {
+                            best = Some((None, straight));
+                        }
+                    }
+                    if let Some(l) = self.cell_length_m(nx, ny) {
+                        let total = l + (self.grid.center_of(nx, ny) - p).norm();
+                        if best.is_none_or(|(_, b)| total < b) {
+                            best = Some((Some((nx, ny)), total));
+                        }
+                    }
+                }
+            }
+            if best.is_some() {
+                return best;
+            }
+        }
+        None
+    }
+
+    /// Cell (`x + dx`, `y + dy`) when it is inside the grid and free.
+    fn free_neighbour(&self, x: usize, y: usize, dx: isize, dy: isize) -> Option<(usize, usize)> {
+        offset(x, y, dx, dy)
+            .filter(|&(nx, ny)| nx < self.grid.width && ny < self.grid.height)
+            .filter(|&(nx, ny)| !self.grid.is_occupied(nx, ny))
+    }
+}
+
+/// (`x + dx`, `y + dy`) when both stay non-negative.
+fn offset(x: usize, y: usize, dx: isize, dy: isize) -> Option<(usize, usize)> {
+    Some((x.checked_add_signed(dx)?, y.checked_add_signed(dy)?))
+}
+
+#[cfg(test)]
+mod tests {
+    use approx::assert_abs_diff_eq;
+
+    use super::*;
+    use crate::obstacle::{Obstacle, ObstacleKind, Room};
+    use crate::pose::Pose2;
+
+    fn open_field(goal: Point2<f64>) -> PathField {
+        let room = Room::new(4.0, 4.0, 2.5).unwrap();
+        let grid = OccupancyGrid::build(&room, &[], 0.05, 0.1).unwrap();
+        PathField::new(grid, &goal).unwrap()
+    }
+
+    #[test]
+    fn open_room_lengths_are_near_straight_distances() {
+        let field = open_field(Point2::new(1.0, 0.5));
+        for p in [
+            Point2::new(-1.0, 0.5),
+            Point2::new(-1.2, -1.3),
+            Point2::new(0.9, 0.45),
+            Point2::new(1.0, 0.5),
+        ] {
+            let straight = (field.goal() - p).norm();
+            let length = field.length_m(&p).unwrap();
+            // 8-connected moves overestimate off-axis distances by at most 8.2 %, plus the
+            // half-cell segments at either end.
+            assert!(length >= straight - 1e-9, "{p}: {length} < {straight}");
+            assert!(
+                length <= straight * 1.083 + 0.08,
+                "{p}: {length} vs {straight}"
+            );
+        }
+        assert_abs_diff_eq!(field.length_m(&field.goal()).unwrap(), 0.0);
+    }
+
+    #[test]
+    fn a_wall_makes_the_path_go_around_it() {
+        let room = Room::new(4.0, 4.0, 2.5).unwrap();
+        // A wall from y = -2 to y = 1 at x = 0: the way from (-1, 0) to (1, 0) passes the gap
+        // above y = 1 (grown by 0.1 m).
+        let wall = Obstacle::new_box(
+            ObstacleKind::Wall,
+            Pose2::new(0.0, -0.5, 0.0),
+            0.1,
+            3.0,
+            1.0,
+        )
+        .unwrap();
+        let grid = OccupancyGrid::build(&room, &[wall], 0.05, 0.1).unwrap();
+        let field = PathField::new(grid, &Point2::new(1.0, 0.0)).unwrap();
+        let from = Point2::new(-1.0, 0.0);
+        let length = field.length_m(&from).unwrap();
+        // Up to the grown wall's corner (-0.15, 1.1), across its 0.3 m and down:
+        // 2 x sqrt(0.85^2 + 1.1^2) + 0.3 = 3.08 m, plus up to 8 % for 8-connected moves.
+        assert!(length > 3.0 && length < 3.4, "{length}");
+        // The lookahead leads up toward the gap, not straight at the goal through the wall.
+        let ahead = field.lookahead(&from, 0.5).unwrap();
+        assert!(ahead.y > from.y + 0.25, "{ahead}");
+        assert!((ahead - from).norm() < 0.56, "{ahead}");
+    }
+
+    #[test]
+    fn an_enclosed_goal_is_unreachable_and_queries_say_none() {
+        let room = Room::new(4.0, 4.0, 2.5).unwrap();
+        let walls: Vec<Obstacle> = [
+            (0.0, 0.6, 1.2, 0.1),
+            (0.0, -0.6, 1.2, 0.1),
+            (0.6, 0.0, 0.1, 1.2),
+            (-0.6, 0.0, 0.1, 1.2),
+        ]
+        .iter()
+        .map(|&(x, y, sx, sy)| {
+            Obstacle::new_box(ObstacleKind::Wall, Pose2::new(x, y, 0.0), sx, sy, 1.0).unwrap()
+        })
+        .collect();
+        let grid = OccupancyGrid::build(&room, &walls, 0.05, 0.1).unwrap();
+        let field = PathField::new(grid, &Point2::new(0.0, 0.0)).unwrap();
+        assert!(field.length_m(&Point2::new(0.1, 0.1)).is_some());
+        assert_eq!(field.length_m(&Point2::new(1.5, 1.5)), None);
+        assert_eq!(field.lookahead(&Point2::new(1.5, 1.5), 0.5), None);
+        assert_eq!(field.length_m(&Point2::new(f64::NAN, 0.0)), None);
+        assert_eq!(field.length_m(&Point2::new(9.0, 0.0)), None);
+    }
+
+    #[test]
+    fn lookahead_near_the_goal_is_the_goal() {
+        let field = open_field(Point2::new(1.0, 0.5));
+        assert_eq!(
+            field.lookahead(&Point2::new(0.8, 0.5), 0.5),
+            Some(field.goal())
+        );
+        let far = field.lookahead(&Point2::new(-1.0, 0.5), 0.5).unwrap();
+        assert_abs_diff_eq!(far.y, 0.5, epsilon = 0.05);
+        assert_abs_diff_eq!(far.x, -0.5, epsilon = 0.06);
+    }
+
+    #[test]
+    fn non_finite_goal_is_an_error_and_an_outside_goal_reaches_nothing() {
+        let room = Room::new(4.0, 4.0, 2.5).unwrap();
+        let grid = OccupancyGrid::build(&room, &[], 0.05, 0.1).unwrap();
+        assert!(matches!(
+            PathField::new(grid.clone(), &Point2::new(f64::NAN, 0.0)),
+            Err(SimError::NonFinite { .. })
+        ));
+        let outside = PathField::new(grid, &Point2::new(5.0, 0.0)).unwrap();
+        assert_eq!(outside.length_m(&Point2::new(0.0, 0.0)), None);
+    }
+}
