@@ -6,7 +6,9 @@
 //!    sub-steps, while moving obstacles move (gasnav-sim `World::step`);
 //! 2. the plume advances by the control period;
 //! 3. the sensors read C(t) at the robot and C_e(t) on the ring of N samples at radius L_c;
-//! 4. the reward (Eq. 9–12) is evaluated for the goal the action was chosen against;
+//! 4. the reward (Eq. 9–12) is evaluated for the goal the action was chosen against, with
+//!    straight distances, or along the shortest free path with
+//!    `guidance.reward_distance = "geodesic"` (not in the paper);
 //! 5. termination: collision (terminated, r_collision), robot centre within L_g of the source
 //!    (terminated, success), or the step limit (truncated);
 //! 6. **goal schedule**: if the episode goes on and the robot is within `goal_reached_m` of its
@@ -113,17 +115,24 @@ impl Episode {
             Some(field) if field.goal() == *goal => field,
             _ => PathField::new(self.world.occupancy(PATH_CELL_M, inflation_m)?, goal)?,
         };
-        let progress = (|| {
-            Some(PathProgress {
-                length_before_m: field.length_m(before)?,
-                length_after_m: field.length_m(after)?,
-                heading_target_before: field.lookahead(before, PATH_LOOKAHEAD_M)?,
-                heading_target_after: field.lookahead(after, PATH_LOOKAHEAD_M)?,
-            })
-        })();
+        let progress = progress_along(&field, before, after);
         self.path_field = Some(field);
         Ok(progress)
     }
+}
+
+/// [`PathProgress`] from `before` to `after` on `field`; `None` where either end has no path.
+fn progress_along(
+    field: &PathField,
+    before: &Point2<f64>,
+    after: &Point2<f64>,
+) -> Option<PathProgress> {
+    Some(PathProgress {
+        length_before_m: field.length_m(before)?,
+        length_after_m: field.length_m(after)?,
+        heading_target_before: field.lookahead(before, PATH_LOOKAHEAD_M)?,
+        heading_target_after: field.lookahead(after, PATH_LOOKAHEAD_M)?,
+    })
 }
 
 /// The gas-source-search environment (see the module docs for one step).
