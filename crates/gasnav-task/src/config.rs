@@ -102,9 +102,9 @@ pub enum RewardDistance {
     /// Along the shortest free path to the goal (not in the paper; the geodesic reward of
     /// point-goal navigation): the guide term pays the decrease of the path length through the
     /// room's free cells ([`PATH_CELL_M`] cells, obstacles and walls grown by the reward's
-    /// `robot_radius_m`, from the layout at the time the goal is set), the yaw term turning
-    /// toward the point [`PATH_LOOKAHEAD_M`] along that path. A step where either end has no
-    /// free path to the goal falls back to the straight terms. Privileged information in the
+    /// `robot_radius_m`, from the layout at the first step measured against the goal), the yaw
+    /// term turning toward the point [`PATH_LOOKAHEAD_M`] along that path. A step where either
+    /// end has no free path to the goal falls back to the straight terms. Privileged information in the
     /// training signal only: the policy never sees it. With `reward_goal = "source"` the field
     /// is built once per episode (about 0.35 ms in a 4 x 4 m room); with the local goal it is
     /// rebuilt, and allocated, whenever the goal moves.
