@@ -27,11 +27,11 @@ struct Args {
     #[arg(long)]
     config: Option<PathBuf>,
     /// Method: auto (the best shipped policy behind the safety shield:
-    /// `policies/pooled-3m-paper-schedule-ensemble/`, else `policies/pooled-3m-shared-ensemble/`,
-    /// else `policies/pooled-3m-wait-ensemble8/`, else `policies/pooled-3m-wait-ensemble4/`,
-    /// else `policies/pooled-3m-wait-ensemble/`, else `policies/pooled-3m-wait-avg/`, else
-    /// `policies/pooled-3m/`, else `policies/pooled/`, else `policies/default/`; Tradition if
-    /// none is shipped),
+    /// `policies/pooled-3m-utd2-ensemble/`, else `policies/pooled-3m-paper-schedule-ensemble/`,
+    /// else `policies/pooled-3m-shared-ensemble/`, else `policies/pooled-3m-wait-ensemble8/`,
+    /// else `policies/pooled-3m-wait-ensemble4/`, else `policies/pooled-3m-wait-ensemble/`, else
+    /// `policies/pooled-3m-wait-avg/`, else `policies/pooled-3m/`, else `policies/pooled/`, else
+    /// `policies/default/`; Tradition if none is shipped),
     /// tradition, greedy, random, sac (the policy alone, as in the paper), raw (the shipped Raw
     /// Data baseline, reading raw ring concentrations); a `+shield` suffix (e.g. `sac+shield`,
     /// `greedy+shield`) adds the swept-footprint safety shield (not in the paper).

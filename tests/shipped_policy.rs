@@ -6,8 +6,8 @@
 //! expert-and-raw ablation in `policies/expert-raw/`, and the ensembles of three to eight actors
 //! in `policies/pooled-3m-ensemble/`, `policies/pooled-3m-wait-ensemble/`,
 //! `policies/pooled-3m-wait-ensemble4/`, `policies/pooled-3m-wait-ensemble8/`,
-//! `policies/pooled-3m-shared-ensemble/`, `policies/pooled-3m-paper-schedule-ensemble/` (what
-//! `search` runs) and `policies/raw-3m-ensemble/`,
+//! `policies/pooled-3m-shared-ensemble/`, `policies/pooled-3m-paper-schedule-ensemble/`,
+//! `policies/pooled-3m-utd2-ensemble/` (what `search` runs) and `policies/raw-3m-ensemble/`,
 //! load with the public API
 //! (gasnav-sac's `load_actor` through gasnav-task's `SacPolicy`), match their recorded tasks'
 //! frame shape, and drive a fixed easy episode (S_r 4x4/10; the policy's own expert, raw
@@ -259,6 +259,15 @@ fn the_shipped_ensembles_vote_with_their_members_and_reach_the_source() {
             "pooled-3m-paper-schedule-ensemble/79-sched-avg",
             "pooled-3m-paper-schedule-ensemble/80-sched-avg",
             "pooled-3m-paper-schedule-ensemble/81-sched-avg",
+        ],
+        GuidanceMode::Expert,
+    );
+    check_ensemble(
+        "pooled-3m-utd2-ensemble",
+        &[
+            "pooled-3m-utd2-ensemble/85-utd2-avg",
+            "pooled-3m-utd2-ensemble/86-utd2-avg",
+            "pooled-3m-utd2-ensemble/87-utd2-avg",
         ],
         GuidanceMode::Expert,
     );

@@ -131,7 +131,8 @@ pub(crate) fn display_relative(path: &Path) -> String {
 /// - `pooled-3m-wait-ensemble8`: eight runs of the recipe with separate encoders;
 /// - `pooled-3m-wait-ensemble4` and `pooled-3m-wait-ensemble`: its first four and three;
 /// - `pooled-3m-wait-avg` (its first member), `pooled-3m`, `pooled`.
-const SHIPPED_PREFERENCE: [&str; 8] = [
+const SHIPPED_PREFERENCE: [&str; 9] = [
+    "pooled-3m-utd2-ensemble",
     "pooled-3m-paper-schedule-ensemble",
     "pooled-3m-shared-ensemble",
     "pooled-3m-wait-ensemble8",
