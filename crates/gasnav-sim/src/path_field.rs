@@ -51,16 +51,16 @@ impl PartialOrd for Frontier {
     }
 }
 
-/// The eight neighbour offsets, orthogonal first, and whether each is diagonal.
-const NEIGHBOURS: [(isize, isize, bool); 8] = [
-    (-1, 0, false),
-    (1, 0, false),
-    (0, -1, false),
-    (0, 1, false),
-    (-1, -1, true),
-    (1, -1, true),
-    (-1, 1, true),
-    (1, 1, true),
+/// The eight neighbour offsets, orthogonal first (a move is diagonal when both are non-zero).
+const NEIGHBOURS: [(isize, isize); 8] = [
+    (-1, 0),
+    (1, 0),
+    (0, -1),
+    (0, 1),
+    (-1, -1),
+    (1, -1),
+    (-1, 1),
+    (1, 1),
 ];
 
 impl PathField {
@@ -76,62 +76,17 @@ impl PathField {
         if !(goal.x.is_finite() && goal.y.is_finite()) {
             return Err(SimError::NonFinite { what: "path goal" });
         }
-        let mut lengths_m = vec![f64::INFINITY; grid.cells.len()];
         let goal_cell = grid.cell_of(goal);
-        let mut field = Self {
+        let lengths_m = match goal_cell {
+            Some(cell) => dijkstra(&grid, cell, goal),
+            None => vec![f64::INFINITY; grid.cells.len()],
+        };
+        Ok(Self {
             grid,
             goal: *goal,
             goal_cell,
-            lengths_m: Vec::new(),
-        };
-        if let Some((gx, gy)) = goal_cell {
-            let seed = gy * field.grid.width + gx;
-            let mut heap = BinaryHeap::new();
-            let start = (field.grid.center_of(gx, gy) - goal).norm();
-            if let Some(l) = lengths_m.get_mut(seed) {
-                *l = start;
-            }
-            heap.push(Frontier {
-                length_m: start,
-                index: seed,
-            });
-            let side = field.grid.resolution_m;
-            while let Some(Frontier { length_m, index }) = heap.pop() {
-                if lengths_m.get(index).is_some_and(|&l| length_m > l) {
-                    continue;
-                }
-                let (x, y) = (index % field.grid.width, index / field.grid.width);
-                for (dx, dy, diagonal) in NEIGHBOURS {
-                    let Some((nx, ny)) = field.free_neighbour(x, y, dx, dy) else {
-                        continue;
-                    };
-                    if diagonal
-                        && (field.free_neighbour(x, y, dx, 0).is_none()
-                            || field.free_neighbour(x, y, 0, dy).is_none())
-                    {
-                        continue;
-                    }
-                    let step = if diagonal {
-                        side * std::f64::consts::SQRT_2
-                    } else {
-                        side
-                    };
-                    let n = ny * field.grid.width + nx;
-                    let candidate = length_m + step;
-                    if let Some(l) = lengths_m.get_mut(n)
-                        && candidate < *l
-                    {
-                        *l = candidate;
-                        heap.push(Frontier {
-                            length_m: candidate,
-                            index: n,
-                        });
-                    }
-                }
-            }
-        }
-        field.lengths_m = lengths_m;
-        Ok(field)
+            lengths_m,
+        })
     }
 
     /// The goal the lengths lead to.
@@ -184,7 +139,7 @@ impl PathField {
         while travelled < lookahead_m && Some((x, y)) != self.goal_cell {
             let here = self.cell_length_m(x, y)?;
             let mut best: Option<(usize, usize, f64)> = None;
-            for (dx, dy, _) in NEIGHBOURS {
+            for (dx, dy) in NEIGHBOURS {
                 let Some((nx, ny)) = offset(x, y, dx, dy) else {
                     continue;
                 };
@@ -238,13 +193,68 @@ impl PathField {
         }
         None
     }
+}
 
-    /// Cell (`x + dx`, `y + dy`) when it is inside the grid and free.
-    fn free_neighbour(&self, x: usize, y: usize, dx: isize, dy: isize) -> Option<(usize, usize)> {
-        offset(x, y, dx, dy)
-            .filter(|&(nx, ny)| nx < self.grid.width && ny < self.grid.height)
-            .filter(|&(nx, ny)| !self.grid.is_occupied(nx, ny))
+/// Path lengths from every cell of `grid` to `goal`, whose cell (`gx`, `gy`) seeds the search at
+/// the distance from its centre, occupied or not; unreachable cells stay `+inf`.
+fn dijkstra(grid: &OccupancyGrid, (gx, gy): (usize, usize), goal: &Point2<f64>) -> Vec<f64> {
+    let mut lengths_m = vec![f64::INFINITY; grid.cells.len()];
+    let seed = gy * grid.width + gx;
+    let start = (grid.center_of(gx, gy) - goal).norm();
+    if let Some(l) = lengths_m.get_mut(seed) {
+        *l = start;
     }
+    let mut heap = BinaryHeap::from([Frontier {
+        length_m: start,
+        index: seed,
+    }]);
+    let side = grid.resolution_m;
+    while let Some(Frontier { length_m, index }) = heap.pop() {
+        if lengths_m.get(index).is_some_and(|&l| length_m > l) {
+            continue;
+        }
+        let (x, y) = (index % grid.width, index / grid.width);
+        for (dx, dy) in NEIGHBOURS {
+            let diagonal = dx != 0 && dy != 0;
+            let Some((nx, ny)) = free_cell(grid, x, y, dx, dy) else {
+                continue;
+            };
+            if diagonal
+                && (free_cell(grid, x, y, dx, 0).is_none()
+                    || free_cell(grid, x, y, 0, dy).is_none())
+            {
+                continue;
+            }
+            let step = if diagonal {
+                side * std::f64::consts::SQRT_2
+            } else {
+                side
+            };
+            let n = ny * grid.width + nx;
+            let candidate = length_m + step;
+            if let Some(l) = lengths_m.get_mut(n)
+                && candidate < *l
+            {
+                *l = candidate;
+                heap.push(Frontier {
+                    length_m: candidate,
+                    index: n,
+                });
+            }
+        }
+    }
+    lengths_m
+}
+
+/// Cell (`x + dx`, `y + dy`) when it is free (cells beyond the grid count as occupied).
+fn free_cell(
+    grid: &OccupancyGrid,
+    x: usize,
+    y: usize,
+    dx: isize,
+    dy: isize,
+) -> Option<(usize, usize)> {
+    offset(x, y, dx, dy).filter(|&(nx, ny)| !grid.is_occupied(nx, ny))
 }
 
 /// (`x + dx`, `y + dy`) when both stay non-negative.
