@@ -182,7 +182,10 @@ impl World {
         let dt = self.config.control_period_s / n as f64;
         let mut collided = false;
         for _ in 0..n {
-            self.advance_obstacles(dt);
+            if self.advance_obstacles(dt) {
+                collided = true;
+                break;
+            }
             let next = integrate_unicycle(&self.pose, vel, dt);
             if geometry::in_contact(&self.robot.footprint, &next, &self.room, &self.obstacles) {
                 collided = true;
@@ -199,7 +202,14 @@ impl World {
     }
 
     /// Moves every moving obstacle by `dt_s` in place, reflecting velocities on contact.
-    pub fn advance_obstacles(&mut self, dt_s: f64) {
+    ///
+    /// Returns whether a mover ran into the robot. A mover does not yield to the robot (the
+    /// paper's movers are non-cooperative), so its contact is the robot's collision, whoever
+    /// moved: the mover stays at its last pose clear of the robot, and [`World::step`] reports
+    /// `collided` with the robot at its pose before the sub-step.
+    #[must_use = "a mover that ran into the robot is a collision"]
+    pub fn advance_obstacles(&mut self, dt_s: f64) -> bool {
+        let mut hit_robot = false;
         for i in 0..self.obstacles.len() {
             let Some(o) = self.obstacles.get(i) else {
                 continue;
@@ -276,11 +286,11 @@ impl World {
                             *velocity_m_s -= n * (2.0 * vn);
                         }
                     }
-                } else {
-                    // Blocked by the robot: a non-cooperative mover waits (the robot reports the contact).
                 }
             }
+            hit_robot |= hits_robot;
         }
+        hit_robot
     }
 
     fn robot_overlaps(&self, o: &Obstacle) -> bool {

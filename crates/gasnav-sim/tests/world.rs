@@ -94,6 +94,69 @@ fn clearance_and_free_space_are_hand_computed() {
 }
 
 #[test]
+fn a_mover_that_runs_into_a_parked_robot_is_a_collision() {
+    let robot = RobotModel::burger().unwrap();
+    // Box face at x = 0.2 closing at 0.15 m/s on the robot's front edge at x = 0.038: contact
+    // after 1.08 s, so in the third 0.5 s step, whatever the robot does.
+    let mover = Obstacle::new_box(
+        ObstacleKind::Mover,
+        Pose2::new(0.3, 0.0, 0.0),
+        0.2,
+        0.2,
+        0.3,
+    )
+    .unwrap()
+    .with_motion(Motion::ConstantVelocity {
+        velocity_m_s: Vector2::new(-0.15, 0.0),
+    })
+    .unwrap();
+    let start = Pose2::new(0.0, 0.0, 0.0);
+    let mut world = World::new(
+        robot,
+        empty_scene(start, vec![mover]),
+        WorldConfig::default(),
+    )
+    .unwrap();
+    assert!(!world.step(Action::Stop).collided);
+    assert!(!world.step(Action::Stop).collided);
+    let hit = world.step(Action::Stop);
+    assert!(hit.collided);
+    assert_eq!(hit.pose, start);
+    // The mover stops at its last pose clear of the robot, within one sub-step (7.5 mm) of it.
+    let face = world.obstacles()[0].pose.x_m - 0.1;
+    assert!(face > 0.038 && face < 0.038 + 0.0076, "mover face at {face}");
+    assert!(!world.in_collision());
+}
+
+#[test]
+fn a_mover_that_passes_the_robot_is_no_collision() {
+    let robot = RobotModel::burger().unwrap();
+    // Moving along y at x = 0.3: its face at x = 0.2 never reaches the robot's front edge.
+    let mover = Obstacle::new_box(
+        ObstacleKind::Mover,
+        Pose2::new(0.3, -1.0, 0.0),
+        0.2,
+        0.2,
+        0.3,
+    )
+    .unwrap()
+    .with_motion(Motion::ConstantVelocity {
+        velocity_m_s: Vector2::new(0.0, 0.15),
+    })
+    .unwrap();
+    let mut world = World::new(
+        robot,
+        empty_scene(Pose2::new(0.0, 0.0, 0.0), vec![mover]),
+        WorldConfig::default(),
+    )
+    .unwrap();
+    for _ in 0..30 {
+        assert!(!world.step(Action::Stop).collided);
+    }
+    assert!(world.obstacles()[0].pose.y_m > 1.0);
+}
+
+#[test]
 fn movers_bounce_off_walls_and_each_other_and_stay_inside() {
     let robot = RobotModel::burger().unwrap();
     let a = Obstacle::new_box(
