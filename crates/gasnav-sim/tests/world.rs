@@ -124,7 +124,10 @@ fn a_mover_that_runs_into_a_parked_robot_is_a_collision() {
     assert_eq!(hit.pose, start);
     // The mover stops at its last pose clear of the robot, within one sub-step (7.5 mm) of it.
     let face = world.obstacles()[0].pose.x_m - 0.1;
-    assert!(face > 0.038 && face < 0.038 + 0.0076, "mover face at {face}");
+    assert!(
+        face > 0.038 && face < 0.038 + 0.0076,
+        "mover face at {face}"
+    );
     assert!(!world.in_collision());
 }
 
