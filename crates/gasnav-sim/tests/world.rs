@@ -20,6 +20,15 @@ fn empty_scene(start: Pose2, obstacles: Vec<Obstacle>) -> Scene {
     }
 }
 
+/// S_d's mover: a 0.2 x 0.2 x 0.3 m box at `pose` driving at `velocity_m_s`.
+#[allow(clippy::unwrap_used, reason = "test helper; a bad box is a test bug")]
+fn moving_box(pose: Pose2, velocity_m_s: Vector2<f64>) -> Obstacle {
+    Obstacle::new_box(ObstacleKind::Mover, pose, 0.2, 0.2, 0.3)
+        .unwrap()
+        .with_motion(Motion::ConstantVelocity { velocity_m_s })
+        .unwrap()
+}
+
 #[test]
 fn driving_into_a_wall_collides_and_stops_at_the_last_free_pose() {
     let robot = RobotModel::burger().unwrap();
@@ -98,18 +107,7 @@ fn a_mover_that_runs_into_a_parked_robot_is_a_collision() {
     let robot = RobotModel::burger().unwrap();
     // Box face at x = 0.2 closing at 0.15 m/s on the robot's front edge at x = 0.038: contact
     // after 1.08 s, so in the third 0.5 s step, whatever the robot does.
-    let mover = Obstacle::new_box(
-        ObstacleKind::Mover,
-        Pose2::new(0.3, 0.0, 0.0),
-        0.2,
-        0.2,
-        0.3,
-    )
-    .unwrap()
-    .with_motion(Motion::ConstantVelocity {
-        velocity_m_s: Vector2::new(-0.15, 0.0),
-    })
-    .unwrap();
+    let mover = moving_box(Pose2::new(0.3, 0.0, 0.0), Vector2::new(-0.15, 0.0));
     let start = Pose2::new(0.0, 0.0, 0.0);
     let mut world = World::new(
         robot,
@@ -135,18 +133,7 @@ fn a_mover_that_runs_into_a_parked_robot_is_a_collision() {
 fn a_mover_that_passes_the_robot_is_no_collision() {
     let robot = RobotModel::burger().unwrap();
     // Moving along y at x = 0.3: its face at x = 0.2 never reaches the robot's front edge.
-    let mover = Obstacle::new_box(
-        ObstacleKind::Mover,
-        Pose2::new(0.3, -1.0, 0.0),
-        0.2,
-        0.2,
-        0.3,
-    )
-    .unwrap()
-    .with_motion(Motion::ConstantVelocity {
-        velocity_m_s: Vector2::new(0.0, 0.15),
-    })
-    .unwrap();
+    let mover = moving_box(Pose2::new(0.3, -1.0, 0.0), Vector2::new(0.0, 0.15));
     let mut world = World::new(
         robot,
         empty_scene(Pose2::new(0.0, 0.0, 0.0), vec![mover]),
@@ -162,18 +149,7 @@ fn a_mover_that_passes_the_robot_is_no_collision() {
 #[test]
 fn movers_bounce_off_walls_and_each_other_and_stay_inside() {
     let robot = RobotModel::burger().unwrap();
-    let a = Obstacle::new_box(
-        ObstacleKind::Mover,
-        Pose2::new(1.5, 0.0, 0.0),
-        0.2,
-        0.2,
-        0.3,
-    )
-    .unwrap()
-    .with_motion(Motion::ConstantVelocity {
-        velocity_m_s: Vector2::new(0.4, 0.0),
-    })
-    .unwrap();
+    let a = moving_box(Pose2::new(1.5, 0.0, 0.0), Vector2::new(0.4, 0.0));
     let b = Obstacle::new_cylinder(ObstacleKind::Mover, Point2::new(-1.0, 1.0), 0.1, 0.3)
         .unwrap()
         .with_motion(Motion::ConstantVelocity {
