@@ -271,6 +271,11 @@ pub(crate) struct ShieldArgs {
     /// = the session-3 shield).
     #[arg(long)]
     shield_fallback_margin_m: Option<f64>,
+    /// How far ahead the safety shield checks moved obstacles against the robot in time, s:
+    /// an action one is predicted to strike is replaced by the one it strikes latest (0 = no
+    /// evasion, the shield before session 20).
+    #[arg(long)]
+    shield_evade_horizon_s: Option<f64>,
     /// Stay parked when no action passes the swept-footprint check, instead of turning out of
     /// the pocket after 2 s by a turn whose next step alone is clear (the check before session
     /// 5; the shield and Tradition).
@@ -291,6 +296,9 @@ impl ShieldArgs {
         shield.fallback_margin_m = self
             .shield_fallback_margin_m
             .unwrap_or(shield.fallback_margin_m);
+        shield.evade_horizon_s = self
+            .shield_evade_horizon_s
+            .unwrap_or(shield.evade_horizon_s);
         config.vfh.step_fallback &= !self.no_step_fallback;
         if self.no_escape_plan {
             config.vfh.escape_plan_steps = 0;

@@ -40,7 +40,7 @@ use crate::error::{Result, TaskError};
 use crate::info::StepInfo;
 use crate::shield::PointGrid;
 use gasnav_sim::Pose2;
-use nalgebra::{Point2, Vector3};
+use nalgebra::{Point2, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// Distance between the predicted positions of one moved point, m (half a grid cell of the
@@ -83,6 +83,13 @@ pub struct ShieldConfig {
     /// few millimetres, and a footprint that passes within a millimetre of the samples can touch
     /// the surface between them.
     pub fallback_margin_m: f64,
+    /// How far ahead the shield checks the moved points' predicted paths against the robot's
+    /// footprint in time, s (0 = no evasion; needs motion prediction). When the action the
+    /// check picks, `Stop` included, would be struck by a moved point within this time, the
+    /// shield takes the action struck latest among those whose next control step is clear of
+    /// the still points ([`FootprintGuard::first_safe`](crate::FootprintGuard::first_safe)): a
+    /// mover does not yield, so a robot parked in its way is hit (docs/decisions.md).
+    pub evade_horizon_s: f64,
 }
 
 impl ShieldConfig {
@@ -93,12 +100,19 @@ impl ShieldConfig {
         max_speed_m_s: 0.3,
         blind_memory_s: 0.0,
         fallback_margin_m: 0.0,
+        evade_horizon_s: 0.0,
     };
 
     /// `true` when moved points are extrapolated.
     #[must_use]
     pub fn predicts_motion(&self) -> bool {
         self.lookahead_s > 0.0
+    }
+
+    /// `true` when the shield moves out of a predicted mover's way.
+    #[must_use]
+    pub fn evades(&self) -> bool {
+        self.evade_horizon_s > 0.0 && self.predicts_motion()
     }
 
     /// `true` when points below the lowest beam are remembered.
@@ -118,6 +132,7 @@ impl ShieldConfig {
             ("shield.max_speed_m_s", self.max_speed_m_s),
             ("shield.blind_memory_s", self.blind_memory_s),
             ("shield.fallback_margin_m", self.fallback_margin_m),
+            ("shield.evade_horizon_s", self.evade_horizon_s),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(TaskError::InvalidConfig {
@@ -226,6 +241,11 @@ pub(crate) struct ScanMemory {
     /// `base_footprint` frame): low points next to them belong to a mover and are not
     /// remembered.
     moved: Vec<Point2<f64>>,
+    /// The points that moved since the previous scan (current `base_footprint` frame) and their
+    /// velocities, m/s: what the shield's evasion extrapolates in time.
+    movers: Vec<(Point2<f64>, Vector2<f64>)>,
+    /// How many of the points the last update added are predicted positions (they come first).
+    predicted: usize,
     /// Scratch.
     previous_here: Vec<Point2<f64>>,
     grid: PointGrid,
@@ -242,6 +262,20 @@ impl ScanMemory {
         self.previous_low.clear();
         self.hidden.clear();
         self.moving_s = 0.0;
+        self.movers.clear();
+        self.predicted = 0;
+    }
+
+    /// The points that moved since the previous scan and their velocities (m/s), current
+    /// `base_footprint` frame, as of the last update.
+    pub(crate) fn movers(&self) -> &[(Point2<f64>, Vector2<f64>)] {
+        &self.movers
+    }
+
+    /// How many of the points the last update appended are predicted positions: the first
+    /// ones; the remembered hidden points follow them.
+    pub(crate) const fn predicted_len(&self) -> usize {
+        self.predicted
     }
 
     /// Appends to `points` (band points of the scan of `info`, `base_footprint` frame, within
@@ -270,6 +304,8 @@ impl ScanMemory {
         let lidar_z = view.mount_m.z;
         self.added.clear();
         self.moved.clear();
+        self.movers.clear();
+        self.predicted = 0;
         // Time since the previous scan, if it is this episode's previous step.
         let dt_s = self
             .previous_at
@@ -306,6 +342,7 @@ impl ScanMemory {
             if config.predicts_motion() {
                 self.predict_motion(config, dt_s, reach_m, &to_base);
             }
+            self.predicted = self.added.len();
             if config.remembers_blind_spot() {
                 self.remember_hidden(config, view, reach_m, &to_base);
             }
@@ -376,6 +413,7 @@ impl ScanMemory {
             }
             self.moved.extend([*p, q]);
             let velocity = (p - q) / dt_s;
+            self.movers.push((*p, velocity));
             let ahead_m = velocity.norm() * config.lookahead_s;
             let n = (ahead_m / PREDICTION_SPACING_M).ceil() as usize;
             for k in 1..=n {

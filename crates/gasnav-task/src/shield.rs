@@ -17,7 +17,9 @@
 //! none, else, after four parked decisions, the first action of the shortest plan of a few
 //! steps out of the pocket (the planned escape), else the first turn whose next step alone is
 //! clear (the step fallback, [`FootprintGuard::first_safe`]), else `Stop`. `Stop` is tried
-//! only when the policy itself chose it. The shield's check
+//! only when the policy itself chose it. With [`ShieldConfig::evade_horizon_s`], an answer
+//! that a moving obstacle is predicted to strike (a parked robot in a mover's way, say) gives
+//! way to the action it strikes latest ([`FootprintGuard::evade`]). The shield's check
 //! also sees what its [`ShieldConfig`] remembers between scans (moving obstacles extrapolated,
 //! low ones below the lowest beam; `scan_memory.rs`); Tradition's sees the current scan
 //! ([`ShieldConfig::STILL_SCAN`]).
@@ -211,6 +213,10 @@ pub struct FootprintGuard {
     /// What the shield adds to the check: its scan memory and second-pass margin.
     shield: ShieldConfig,
     memory: ScanMemory,
+    /// The near points without the predicted positions of moved points, bucketed: what an
+    /// evasive action must clear (only built, and `Some`, when the shield evades and points
+    /// moved since the previous scan).
+    still_grid: Option<PointGrid>,
     /// Decisions in a row in which no action passed the check.
     parked: u32,
 }
@@ -231,6 +237,7 @@ impl FootprintGuard {
             near_heights: Vec::new(),
             shield: ShieldConfig::default(),
             memory: ScanMemory::default(),
+            still_grid: None,
             parked: 0,
         })
     }
@@ -257,6 +264,7 @@ impl FootprintGuard {
     /// one by one step of the same episode is never compared with it anyway).
     pub fn reset(&mut self) {
         self.memory.forget();
+        self.still_grid = None;
         self.parked = 0;
     }
 
@@ -289,6 +297,7 @@ impl FootprintGuard {
                 self.near_heights.push(z);
             }
         }
+        let measured = self.near_points.len();
         let c = &self.shield;
         if c.predicts_motion() || c.remembers_blind_spot() {
             let view = LidarView {
@@ -304,8 +313,23 @@ impl FootprintGuard {
                 reach_m,
             );
         }
+        let check2 = check_reach_m * check_reach_m;
+        self.still_grid = if self.shield.evades() && !self.memory.movers().is_empty() {
+            let predicted = measured..measured + self.memory.predicted_len();
+            let still: Vec<Point2<f64>> = self
+                .near_points
+                .iter()
+                .enumerate()
+                .filter(|(i, p)| !predicted.contains(i) && p.coords.norm_squared() <= check2)
+                .map(|(_, p)| *p)
+                .collect();
+            let mut grid = self.still_grid.take().unwrap_or_default();
+            grid.build(&still, check_reach_m);
+            Some(grid)
+        } else {
+            None
+        };
         if reach_m > check_reach_m {
-            let check2 = check_reach_m * check_reach_m;
             self.near_points
                 .retain(|p| p.coords.norm_squared() <= check2);
         }
@@ -336,6 +360,7 @@ impl FootprintGuard {
     /// that make their own pass over the scan.
     pub(crate) fn observe_near_points(&mut self, near_points: &[Point2<f64>], reach_m: f64) {
         self.grid.build(near_points, reach_m);
+        self.still_grid = None;
     }
 
     /// The first of `candidates` that is safe with the margin, else the first that is safe
@@ -353,8 +378,18 @@ impl FootprintGuard {
     /// The step fallback alone can also pivot the robot deeper into a pocket (each pivot moves
     /// it, and the other turn pivots about the other wheel, so it does not undo the first); the
     /// planned escape looks a few steps ahead for a pose where the full check passes again.
+    ///
+    /// With [`ShieldConfig::evade_horizon_s`], that answer then passes
+    /// [`FootprintGuard::evade`]: an action a moved point is predicted to strike is replaced
+    /// by the one it strikes latest.
     #[must_use = "the action to execute"]
     pub fn first_safe(&mut self, candidates: &[Action], robot: &RobotModel) -> Action {
+        let chosen = self.first_safe_of_scan(candidates, robot);
+        self.evade(chosen, candidates, robot)
+    }
+
+    /// [`FootprintGuard::first_safe`] before the evasion.
+    fn first_safe_of_scan(&mut self, candidates: &[Action], robot: &RobotModel) -> Action {
         let margins = [
             self.config.safety_margin_m,
             self.shield.fallback_margin_m,
@@ -436,6 +471,90 @@ impl FootprintGuard {
         None
     }
 
+    /// `chosen`, unless a point that moved since the previous scan, extrapolated along its
+    /// velocity, is predicted to come within the safety margin of the robot's footprint within
+    /// [`ShieldConfig::evade_horizon_s`] while the robot executes it (and goes on executing it
+    /// past the control period). Then the action predicted to be struck latest (never, best),
+    /// if later than `chosen`: tried in the order `chosen`, `candidates`, the moving actions,
+    /// `Stop`, each other than `chosen` only if its next control step keeps the footprint
+    /// grown by [`STEP_FALLBACK_MARGIN_M`] clear of the still points (the near points without
+    /// the predicted ones, which the time check replaces); ties go to the earlier. Without
+    /// moved points, or without [`ShieldConfig::evades`], `chosen`.
+    #[must_use = "the action to execute"]
+    pub fn evade(&self, chosen: Action, candidates: &[Action], robot: &RobotModel) -> Action {
+        let Some(still) = &self.still_grid else {
+            return chosen;
+        };
+        let struck = |a: Action| self.mover_contact_s(a, robot).unwrap_or(f64::INFINITY);
+        let mut best = (chosen, struck(chosen));
+        if best.1.is_infinite() {
+            return chosen;
+        }
+        let start = Pose2::new(0.0, 0.0, 0.0);
+        let mut tried = vec![chosen];
+        let order = candidates
+            .iter()
+            .copied()
+            .chain(MOVING)
+            .chain([Action::Stop]);
+        for a in order {
+            if tried.contains(&a) {
+                continue;
+            }
+            tried.push(a);
+            let clear = sweep_clear_in(
+                still,
+                robot,
+                &start,
+                a,
+                self.config.safety_horizon_s,
+                STEP_FALLBACK_MARGIN_M,
+            );
+            if !clear {
+                continue;
+            }
+            let t = struck(a);
+            if t > best.1 {
+                best = (a, t);
+            }
+        }
+        best.0
+    }
+
+    /// When a point that moved since the previous scan, at its position now plus its velocity
+    /// times `t`, first lies in the footprint grown by the safety margin while the robot drives
+    /// `action` for `t`, s, for `t` within [`ShieldConfig::evade_horizon_s`]
+    /// ([`SWEEP_STEPS_PER_S`] times a second, both ends included); `None` when it never does.
+    #[must_use]
+    pub fn mover_contact_s(&self, action: Action, robot: &RobotModel) -> Option<f64> {
+        let movers = self.memory.movers();
+        let horizon_s = self.shield.evade_horizon_s;
+        if movers.is_empty() || horizon_s <= 0.0 {
+            return None;
+        }
+        let f = &robot.footprint;
+        let m = self.config.safety_margin_m;
+        let vel = BodyVelocity::from_wheels(robot, action.wheel_speeds());
+        let start = Pose2::new(0.0, 0.0, 0.0);
+        let steps = ((horizon_s * SWEEP_STEPS_PER_S).ceil() as usize).max(1);
+        (0..=steps).find_map(|k| {
+            let t = horizon_s * k as f64 / steps as f64;
+            let pose = integrate_unicycle(&start, vel, t);
+            let (s, co) = pose.yaw_rad.sin_cos();
+            movers
+                .iter()
+                .any(|(p, v)| {
+                    let (dx, dy) = (p.x + v.x * t - pose.x_m, p.y + v.y * t - pose.y_m);
+                    let (qx, qy) = (co * dx + s * dy, -s * dx + co * dy);
+                    qx >= f.min_x_m - m
+                        && qx <= f.max_x_m + m
+                        && qy >= f.min_y_m - m
+                        && qy <= f.max_y_m + m
+                })
+                .then_some(t)
+        })
+    }
+
     /// `true` when one control step of `action` (its `safety_horizon_s` sweep, no look-ahead
     /// beyond it) keeps the footprint grown by [`STEP_FALLBACK_MARGIN_M`] clear of every near
     /// point.
@@ -461,43 +580,7 @@ impl FootprintGuard {
         horizon_s: f64,
         m: f64,
     ) -> bool {
-        let f = &robot.footprint;
-        for pose in sweep_poses(robot, start, action, horizon_s) {
-            let (s, co) = pose.yaw_rad.sin_cos();
-            // Bounding box of the grown footprint at this pose (map of the decision).
-            let (mut x_lo, mut x_hi, mut y_lo, mut y_hi) = (
-                f64::INFINITY,
-                f64::NEG_INFINITY,
-                f64::INFINITY,
-                f64::NEG_INFINITY,
-            );
-            for (cx, cy) in [
-                (f.min_x_m - m, f.min_y_m - m),
-                (f.max_x_m + m, f.min_y_m - m),
-                (f.max_x_m + m, f.max_y_m + m),
-                (f.min_x_m - m, f.max_y_m + m),
-            ] {
-                let (wx, wy) = (pose.x_m + co * cx - s * cy, pose.y_m + s * cx + co * cy);
-                (x_lo, x_hi) = (x_lo.min(wx), x_hi.max(wx));
-                (y_lo, y_hi) = (y_lo.min(wy), y_hi.max(wy));
-            }
-            let inside = |p: &Point2<f64>| {
-                let (dx, dy) = (p.x - pose.x_m, p.y - pose.y_m);
-                let (qx, qy) = (co * dx + s * dy, -s * dx + co * dy);
-                qx >= f.min_x_m - m
-                    && qx <= f.max_x_m + m
-                    && qy >= f.min_y_m - m
-                    && qy <= f.max_y_m + m
-            };
-            if self.grid.any_in(
-                (x_lo - GRID_SLACK_M, x_hi + GRID_SLACK_M),
-                (y_lo - GRID_SLACK_M, y_hi + GRID_SLACK_M),
-                inside,
-            ) {
-                return false;
-            }
-        }
-        true
+        sweep_clear_in(&self.grid, robot, start, action, horizon_s, m)
     }
 
     /// `true` when `action` keeps the footprint grown by `m` (m) clear of every near point of the
@@ -536,6 +619,55 @@ impl FootprintGuard {
             .into_iter()
             .any(|turn| self.sweep_clear(robot, &end, turn, c.escape_turn_s, 0.0))
     }
+}
+
+/// `true` when the footprint grown by `m`, driven by `action` from `start` for `horizon_s`,
+/// stays clear of every point of `grid`.
+fn sweep_clear_in(
+    grid: &PointGrid,
+    robot: &RobotModel,
+    start: &Pose2,
+    action: Action,
+    horizon_s: f64,
+    m: f64,
+) -> bool {
+    let f = &robot.footprint;
+    for pose in sweep_poses(robot, start, action, horizon_s) {
+        let (s, co) = pose.yaw_rad.sin_cos();
+        // Bounding box of the grown footprint at this pose (map of the decision).
+        let (mut x_lo, mut x_hi, mut y_lo, mut y_hi) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for (cx, cy) in [
+            (f.min_x_m - m, f.min_y_m - m),
+            (f.max_x_m + m, f.min_y_m - m),
+            (f.max_x_m + m, f.max_y_m + m),
+            (f.min_x_m - m, f.max_y_m + m),
+        ] {
+            let (wx, wy) = (pose.x_m + co * cx - s * cy, pose.y_m + s * cx + co * cy);
+            (x_lo, x_hi) = (x_lo.min(wx), x_hi.max(wx));
+            (y_lo, y_hi) = (y_lo.min(wy), y_hi.max(wy));
+        }
+        let inside = |p: &Point2<f64>| {
+            let (dx, dy) = (p.x - pose.x_m, p.y - pose.y_m);
+            let (qx, qy) = (co * dx + s * dy, -s * dx + co * dy);
+            qx >= f.min_x_m - m
+                && qx <= f.max_x_m + m
+                && qy >= f.min_y_m - m
+                && qy <= f.max_y_m + m
+        };
+        if grid.any_in(
+            (x_lo - GRID_SLACK_M, x_hi + GRID_SLACK_M),
+            (y_lo - GRID_SLACK_M, y_hi + GRID_SLACK_M),
+            inside,
+        ) {
+            return false;
+        }
+    }
+    true
 }
 
 /// A policy whose every action passes a [`FootprintGuard`] first (see the module docs).
