@@ -495,6 +495,8 @@ mod tests {
     /// Below it: the top of a low box.
     const LOW_M: f64 = 0.08;
 
+    const MOVING_ACTIONS: [Action; 3] = [Action::Forward, Action::TurnLeft, Action::TurnRight];
+
     fn info(step: u32, pose: Pose2) -> StepInfo {
         let mut info = StepInfo::empty();
         info.step = step;
@@ -696,17 +698,21 @@ mod tests {
         assert!(!moving.is_empty());
     }
 
+    /// [`face`] at `x` as LiDAR points (`velodyne` frame) at [`HIGH_M`], seen from the origin.
+    fn face_scan(x: f64, mount: &nalgebra::Isometry3<f64>) -> Vec<Point3<f32>> {
+        let t = mount.translation.vector;
+        face(x)
+            .iter()
+            .map(|p| Point3::new((p.x - t.x) as f32, p.y as f32, (HIGH_M - t.z) as f32))
+            .collect()
+    }
+
     #[test]
     fn the_guard_refuses_forward_into_an_approaching_box_only_with_prediction() {
         let robot = RobotModel::burger().unwrap();
         let mount = robot.lidar_mount;
         let t = mount.translation.vector;
-        let scan = |x: f64| -> Vec<Point3<f32>> {
-            face(x)
-                .iter()
-                .map(|p| Point3::new((p.x - t.x) as f32, p.y as f32, (HIGH_M - t.z) as f32))
-                .collect()
-        };
+        let scan = |x: f64| face_scan(x, &mount);
         let pose = Pose2::new(0.0, 0.0, 0.0);
         let vfh = VfhConfig::default();
         let mut still = FootprintGuard::new(&vfh)
@@ -737,6 +743,70 @@ mod tests {
     }
 
     #[test]
+    fn an_evading_guard_drives_out_of_the_way_of_a_box_closing_from_behind() {
+        let robot = RobotModel::burger().unwrap();
+        let mount = robot.lidar_mount;
+        let scan = |x: f64| face_scan(x, &mount);
+        let pose = Pose2::new(0.0, 0.0, 0.0);
+        let vfh = VfhConfig::default();
+        let evading = ShieldConfig {
+            evade_horizon_s: 1.0,
+            ..ShieldConfig::default()
+        };
+        let mut guard = FootprintGuard::new(&vfh)
+            .unwrap()
+            .with_shield(evading)
+            .unwrap();
+        // 0.1 m/s from behind. The footprint grown by the 3 cm margin starts at x = -0.132 m,
+        // which the face, at -0.20 m now, reaches after 0.68 s: the ninth twelfth of a second.
+        guard.observe(&input(&info(1, pose), &scan(-0.25), &mount, &robot));
+        guard.observe(&input(&info(2, pose), &scan(-0.20), &mount, &robot));
+        let stop = guard.mover_contact_s(Action::Stop, &robot).unwrap();
+        assert!((stop - 9.0 / 12.0).abs() < 1e-9, "{stop}");
+        // Forward (0.165 m/s) outruns it.
+        assert_eq!(guard.mover_contact_s(Action::Forward, &robot), None);
+        assert_eq!(guard.first_safe(&[Action::Stop], &robot), Action::Forward);
+        // Without evasion the same scans leave the parked robot where it is.
+        let mut plain = FootprintGuard::new(&vfh).unwrap();
+        plain.observe(&input(&info(1, pose), &scan(-0.25), &mount, &robot));
+        plain.observe(&input(&info(2, pose), &scan(-0.20), &mount, &robot));
+        assert_eq!(plain.first_safe(&[Action::Stop], &robot), Action::Stop);
+        assert_eq!(plain.mover_contact_s(Action::Stop, &robot), None);
+        // Nor does a box driving away.
+        guard.reset();
+        guard.observe(&input(&info(1, pose), &scan(-0.20), &mount, &robot));
+        guard.observe(&input(&info(2, pose), &scan(-0.25), &mount, &robot));
+        assert_eq!(guard.mover_contact_s(Action::Stop, &robot), None);
+        assert_eq!(guard.first_safe(&[Action::Stop], &robot), Action::Stop);
+    }
+
+    #[test]
+    fn a_box_closing_head_on_strikes_every_action_no_later_than_stop() {
+        // The robot cannot reverse, and a pivot about one wheel swings the other side forward:
+        // against a box closing head-on nothing is struck later than Stop, so Stop stays.
+        let robot = RobotModel::burger().unwrap();
+        let mount = robot.lidar_mount;
+        let pose = Pose2::new(0.0, 0.0, 0.0);
+        let evading = ShieldConfig {
+            evade_horizon_s: 1.0,
+            ..ShieldConfig::default()
+        };
+        let mut guard = FootprintGuard::new(&VfhConfig::default())
+            .unwrap()
+            .with_shield(evading)
+            .unwrap();
+        guard.observe(&input(&info(1, pose), &face_scan(0.20, &mount), &mount, &robot));
+        guard.observe(&input(&info(2, pose), &face_scan(0.15, &mount), &mount, &robot));
+        // The grown front (x = 0.068 m) is reached after 0.82 s: the tenth twelfth.
+        let stop = guard.mover_contact_s(Action::Stop, &robot).unwrap();
+        assert!((stop - 10.0 / 12.0).abs() < 1e-9, "{stop}");
+        for a in MOVING_ACTIONS {
+            assert!(guard.mover_contact_s(a, &robot).is_some_and(|t| t <= stop), "{a:?}");
+        }
+        assert_eq!(guard.first_safe(&[Action::Stop], &robot), Action::Stop);
+    }
+
+    #[test]
     fn bad_fields_are_named() {
         for bad in [
             ShieldConfig {
@@ -757,6 +827,10 @@ mod tests {
             },
             ShieldConfig {
                 fallback_margin_m: f64::NAN,
+                ..ShieldConfig::default()
+            },
+            ShieldConfig {
+                evade_horizon_s: -0.5,
                 ..ShieldConfig::default()
             },
         ] {
