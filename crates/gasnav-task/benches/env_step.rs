@@ -557,6 +557,13 @@ fn shield_replay_probe(name: &str, config: &TaskConfig, report: &impl Fn(&str, &
             },
         ),
         ("scan memory (default)", ShieldConfig::default()),
+        (
+            "scan memory and evasion (3 s)",
+            ShieldConfig {
+                evade_horizon_s: 3.0,
+                ..ShieldConfig::default()
+            },
+        ),
     ] {
         let guard = FootprintGuard::new(&config.vfh)
             .unwrap()

@@ -214,9 +214,12 @@ pub struct FootprintGuard {
     shield: ShieldConfig,
     memory: ScanMemory,
     /// The near points without the predicted positions of moved points, bucketed: what an
-    /// evasive action must clear (only built, and `Some`, when the shield evades and points
-    /// moved since the previous scan).
-    still_grid: Option<PointGrid>,
+    /// evasive action must clear (built only when `evading`).
+    still_grid: PointGrid,
+    /// The shield evades and points moved since the previous scan.
+    evading: bool,
+    /// Scratch of the still grid.
+    still_points: Vec<Point2<f64>>,
     /// Decisions in a row in which no action passed the check.
     parked: u32,
 }
@@ -237,7 +240,9 @@ impl FootprintGuard {
             near_heights: Vec::new(),
             shield: ShieldConfig::default(),
             memory: ScanMemory::default(),
-            still_grid: None,
+            still_grid: PointGrid::default(),
+            evading: false,
+            still_points: Vec::new(),
             parked: 0,
         })
     }
@@ -264,7 +269,7 @@ impl FootprintGuard {
     /// one by one step of the same episode is never compared with it anyway).
     pub fn reset(&mut self) {
         self.memory.forget();
-        self.still_grid = None;
+        self.evading = false;
         self.parked = 0;
     }
 
@@ -314,21 +319,19 @@ impl FootprintGuard {
             );
         }
         let check2 = check_reach_m * check_reach_m;
-        self.still_grid = if self.shield.evades() && !self.memory.movers().is_empty() {
+        self.evading = self.shield.evades() && !self.memory.movers().is_empty();
+        if self.evading {
             let predicted = measured..measured + self.memory.predicted_len();
-            let still: Vec<Point2<f64>> = self
-                .near_points
-                .iter()
-                .enumerate()
-                .filter(|(i, p)| !predicted.contains(i) && p.coords.norm_squared() <= check2)
-                .map(|(_, p)| *p)
-                .collect();
-            let mut grid = self.still_grid.take().unwrap_or_default();
-            grid.build(&still, check_reach_m);
-            Some(grid)
-        } else {
-            None
-        };
+            self.still_points.clear();
+            self.still_points.extend(
+                self.near_points
+                    .iter()
+                    .enumerate()
+                    .filter(|(i, p)| !predicted.contains(i) && p.coords.norm_squared() <= check2)
+                    .map(|(_, p)| *p),
+            );
+            self.still_grid.build(&self.still_points, check_reach_m);
+        }
         if reach_m > check_reach_m {
             self.near_points
                 .retain(|p| p.coords.norm_squared() <= check2);
@@ -360,7 +363,7 @@ impl FootprintGuard {
     /// that make their own pass over the scan.
     pub(crate) fn observe_near_points(&mut self, near_points: &[Point2<f64>], reach_m: f64) {
         self.grid.build(near_points, reach_m);
-        self.still_grid = None;
+        self.evading = false;
     }
 
     /// The first of `candidates` that is safe with the margin, else the first that is safe
@@ -482,16 +485,18 @@ impl FootprintGuard {
     /// moved points, or without [`ShieldConfig::evades`], `chosen`.
     #[must_use = "the action to execute"]
     pub fn evade(&self, chosen: Action, candidates: &[Action], robot: &RobotModel) -> Action {
-        let Some(still) = &self.still_grid else {
+        if !self.evading {
             return chosen;
-        };
+        }
+        let still = &self.still_grid;
         let struck = |a: Action| self.mover_contact_s(a, robot).unwrap_or(f64::INFINITY);
         let mut best = (chosen, struck(chosen));
         if best.1.is_infinite() {
             return chosen;
         }
         let start = Pose2::new(0.0, 0.0, 0.0);
-        let mut tried = vec![chosen];
+        let mut tried = Vec::with_capacity(Action::COUNT);
+        tried.push(chosen);
         let order = candidates
             .iter()
             .copied()
