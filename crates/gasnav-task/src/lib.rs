@@ -39,7 +39,10 @@ pub use preset::{
     preset_config,
 };
 pub use sac_policy::SacPolicy;
-pub use scan_memory::{PREDICTION_SPACING_M, SHIELD_LOOKAHEAD_S, ShieldConfig};
+pub use scan_memory::{
+    MOVER_CLUSTER_M, MOVER_CLUSTER_POINTS, MOVER_CLUSTER_SPEED_M_S, PREDICTION_SPACING_M,
+    SHIELD_LOOKAHEAD_S, ShieldConfig,
+};
 pub use seeds::{evaluation_seed, is_evaluation_seed, training_seed};
 pub use shield::{
     ESCAPE_PLAN_DISTANCE_M, ESCAPE_PLAN_MAX_POSES, FootprintGuard, STEP_FALLBACK_MARGIN_M, Shielded,

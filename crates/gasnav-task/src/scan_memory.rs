@@ -55,6 +55,18 @@ const HIDDEN_SLACK_M: f64 = 0.01;
 /// are a mover's and are not remembered.
 const MOVER_MARGIN_M: f64 = 0.05;
 
+/// A moved point counts as a mover for the shield's evasion only with at least this many moved
+/// points, itself included, within [`MOVER_CLUSTER_M`] of it and [`MOVER_CLUSTER_SPEED_M_S`]
+/// of its velocity: a moving box shows many points with one velocity, a still surface that the
+/// LiDAR samples at other spots as the robot moves shows scattered ones.
+pub const MOVER_CLUSTER_POINTS: usize = 5;
+
+/// Radius of a mover's cluster, m ([`MOVER_CLUSTER_POINTS`]).
+pub const MOVER_CLUSTER_M: f64 = 0.1;
+
+/// Largest velocity difference within a mover's cluster, m/s ([`MOVER_CLUSTER_POINTS`]).
+pub const MOVER_CLUSTER_SPEED_M_S: f64 = 0.05;
+
 /// Most points the blind-spot memory holds (the newest are kept).
 const MAX_REMEMBERED: usize = 8192;
 
@@ -241,9 +253,12 @@ pub(crate) struct ScanMemory {
     /// `base_footprint` frame): low points next to them belong to a mover and are not
     /// remembered.
     moved: Vec<Point2<f64>>,
-    /// The points that moved since the previous scan (current `base_footprint` frame) and their
-    /// velocities, m/s: what the shield's evasion extrapolates in time.
+    /// The points that moved since the previous scan in a coherent cluster
+    /// ([`MOVER_CLUSTER_POINTS`]; current `base_footprint` frame) and their velocities, m/s: what
+    /// the shield's evasion extrapolates in time.
     movers: Vec<(Point2<f64>, Vector2<f64>)>,
+    /// Scratch: every moved point and its velocity.
+    moved_velocities: Vec<(Point2<f64>, Vector2<f64>)>,
     /// How many of the points the last update added are predicted positions (they come first).
     predicted: usize,
     /// Scratch.
@@ -379,6 +394,7 @@ impl ScanMemory {
         reach_m: f64,
         to_base: &impl Fn(&Point2<f64>) -> Point2<f64>,
     ) {
+        self.moved_velocities.clear();
         let max_step_m = config.max_speed_m_s * dt_s;
         self.previous_here.clear();
         self.previous_here
@@ -413,13 +429,27 @@ impl ScanMemory {
             }
             self.moved.extend([*p, q]);
             let velocity = (p - q) / dt_s;
-            self.movers.push((*p, velocity));
+            self.moved_velocities.push((*p, velocity));
             let ahead_m = velocity.norm() * config.lookahead_s;
             let n = (ahead_m / PREDICTION_SPACING_M).ceil() as usize;
             for k in 1..=n {
                 let t = config.lookahead_s * k as f64 / n as f64;
                 self.added.push(p + velocity * t);
             }
+        }
+        if config.evades() {
+            let all = &self.moved_velocities;
+            let (r2, dv2) = (
+                MOVER_CLUSTER_M * MOVER_CLUSTER_M,
+                MOVER_CLUSTER_SPEED_M_S * MOVER_CLUSTER_SPEED_M_S,
+            );
+            self.movers.extend(all.iter().copied().filter(|(p, v)| {
+                all.iter()
+                    .filter(|(q, w)| (p - q).norm_squared() <= r2 && (v - w).norm_squared() <= dv2)
+                    .take(MOVER_CLUSTER_POINTS)
+                    .count()
+                    >= MOVER_CLUSTER_POINTS
+            }));
         }
     }
 
