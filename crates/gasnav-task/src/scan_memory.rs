@@ -825,13 +825,26 @@ mod tests {
             .unwrap()
             .with_shield(evading)
             .unwrap();
-        guard.observe(&input(&info(1, pose), &face_scan(0.20, &mount), &mount, &robot));
-        guard.observe(&input(&info(2, pose), &face_scan(0.15, &mount), &mount, &robot));
+        guard.observe(&input(
+            &info(1, pose),
+            &face_scan(0.20, &mount),
+            &mount,
+            &robot,
+        ));
+        guard.observe(&input(
+            &info(2, pose),
+            &face_scan(0.15, &mount),
+            &mount,
+            &robot,
+        ));
         // The grown front (x = 0.068 m) is reached after 0.82 s: the tenth twelfth.
         let stop = guard.mover_contact_s(Action::Stop, &robot).unwrap();
         assert!((stop - 10.0 / 12.0).abs() < 1e-9, "{stop}");
         for a in MOVING_ACTIONS {
-            assert!(guard.mover_contact_s(a, &robot).is_some_and(|t| t <= stop), "{a:?}");
+            assert!(
+                guard.mover_contact_s(a, &robot).is_some_and(|t| t <= stop),
+                "{a:?}"
+            );
         }
         assert_eq!(guard.first_safe(&[Action::Stop], &robot), Action::Stop);
     }

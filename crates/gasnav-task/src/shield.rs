@@ -659,10 +659,7 @@ fn sweep_clear_in(
         let inside = |p: &Point2<f64>| {
             let (dx, dy) = (p.x - pose.x_m, p.y - pose.y_m);
             let (qx, qy) = (co * dx + s * dy, -s * dx + co * dy);
-            qx >= f.min_x_m - m
-                && qx <= f.max_x_m + m
-                && qy >= f.min_y_m - m
-                && qy <= f.max_y_m + m
+            qx >= f.min_x_m - m && qx <= f.max_x_m + m && qy >= f.min_y_m - m && qy <= f.max_y_m + m
         };
         if grid.any_in(
             (x_lo - GRID_SLACK_M, x_hi + GRID_SLACK_M),
