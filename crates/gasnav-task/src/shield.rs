@@ -529,7 +529,7 @@ impl FootprintGuard {
     /// When a point that moved since the previous scan, at its position now plus its velocity
     /// times `t`, first lies in the footprint grown by the safety margin while the robot drives
     /// `action` for `t`, s, for `t` within [`ShieldConfig::evade_horizon_s`]
-    /// ([`SWEEP_STEPS_PER_S`] times a second, both ends included); `None` when it never does.
+    /// (12 times a second, both ends included); `None` when it never does.
     #[must_use]
     pub fn mover_contact_s(&self, action: Action, robot: &RobotModel) -> Option<f64> {
         let movers = self.memory.movers();
