@@ -57,8 +57,9 @@ const MOVER_MARGIN_M: f64 = 0.05;
 
 /// A moved point counts as a mover for the shield's evasion only with at least this many moved
 /// points, itself included, within [`MOVER_CLUSTER_M`] of it and [`MOVER_CLUSTER_SPEED_M_S`]
-/// of its velocity: a moving box shows many points with one velocity, a still surface that the
-/// LiDAR samples at other spots as the robot moves shows scattered ones.
+/// of its velocity: a moving box shows many points with one velocity. This removes scattered
+/// false motion only: a still face that the LiDAR resamples at other spots as the robot drives
+/// past it can move coherently too (docs/decisions.md, session 20).
 pub const MOVER_CLUSTER_POINTS: usize = 5;
 
 /// Radius of a mover's cluster, m ([`MOVER_CLUSTER_POINTS`]).
@@ -100,7 +101,8 @@ pub struct ShieldConfig {
     /// check picks, `Stop` included, would be struck by a moved point within this time, the
     /// shield takes the action struck latest among those whose next control step is clear of
     /// the still points ([`FootprintGuard::first_safe`](crate::FootprintGuard::first_safe)): a
-    /// mover does not yield, so a robot parked in its way is hit (docs/decisions.md).
+    /// mover does not yield, so a robot parked in its way is hit. 0 in the default: 3 s lifts
+    /// S_d by about 7 points but costs the static rooms up to 2.6 (docs/decisions.md).
     pub evade_horizon_s: f64,
 }
 
@@ -281,8 +283,9 @@ impl ScanMemory {
         self.predicted = 0;
     }
 
-    /// The points that moved since the previous scan and their velocities (m/s), current
-    /// `base_footprint` frame, as of the last update.
+    /// The points that moved since the previous scan in a coherent cluster
+    /// ([`MOVER_CLUSTER_POINTS`]) and their velocities (m/s), current `base_footprint` frame, as
+    /// of the last update; empty unless the shield evades.
     pub(crate) fn movers(&self) -> &[(Point2<f64>, Vector2<f64>)] {
         &self.movers
     }

@@ -28,7 +28,7 @@ use crate::error::Result;
 use crate::policy::{Policy, PolicyInput};
 use crate::scan_memory::{LidarView, ScanMemory, ShieldConfig};
 use crate::vfh::VfhConfig;
-use gasnav_sim::{Action, BodyVelocity, Pose2, RobotModel, integrate_unicycle};
+use gasnav_sim::{Action, BodyVelocity, Footprint, Pose2, RobotModel, integrate_unicycle};
 use nalgebra::{Point2, Point3, Vector3};
 use std::collections::{HashSet, VecDeque};
 
@@ -474,7 +474,8 @@ impl FootprintGuard {
         None
     }
 
-    /// `chosen`, unless a point that moved since the previous scan, extrapolated along its
+    /// `chosen`, unless a point that moved since the previous scan (in a coherent cluster,
+    /// [`MOVER_CLUSTER_POINTS`](crate::MOVER_CLUSTER_POINTS)), extrapolated along its
     /// velocity, is predicted to come within the safety margin of the robot's footprint within
     /// [`ShieldConfig::evade_horizon_s`] while the robot executes it (and goes on executing it
     /// past the control period). Then the action predicted to be struck latest (never, best),
@@ -545,17 +546,10 @@ impl FootprintGuard {
         (0..=steps).find_map(|k| {
             let t = horizon_s * k as f64 / steps as f64;
             let pose = integrate_unicycle(&start, vel, t);
-            let (s, co) = pose.yaw_rad.sin_cos();
+            let sin_cos = pose.yaw_rad.sin_cos();
             movers
                 .iter()
-                .any(|(p, v)| {
-                    let (dx, dy) = (p.x + v.x * t - pose.x_m, p.y + v.y * t - pose.y_m);
-                    let (qx, qy) = (co * dx + s * dy, -s * dx + co * dy);
-                    qx >= f.min_x_m - m
-                        && qx <= f.max_x_m + m
-                        && qy >= f.min_y_m - m
-                        && qy <= f.max_y_m + m
-                })
+                .any(|(p, v)| in_grown_footprint(f, m, &pose, sin_cos, &(p + v * t)))
                 .then_some(t)
         })
     }
@@ -626,6 +620,19 @@ impl FootprintGuard {
     }
 }
 
+/// `true` when `p` lies in the footprint `f` grown by `m` at `pose` (`sin_cos` of its yaw).
+fn in_grown_footprint(
+    f: &Footprint,
+    m: f64,
+    pose: &Pose2,
+    (s, co): (f64, f64),
+    p: &Point2<f64>,
+) -> bool {
+    let (dx, dy) = (p.x - pose.x_m, p.y - pose.y_m);
+    let (qx, qy) = (co * dx + s * dy, -s * dx + co * dy);
+    qx >= f.min_x_m - m && qx <= f.max_x_m + m && qy >= f.min_y_m - m && qy <= f.max_y_m + m
+}
+
 /// `true` when the footprint grown by `m`, driven by `action` from `start` for `horizon_s`,
 /// stays clear of every point of `grid`.
 fn sweep_clear_in(
@@ -656,11 +663,7 @@ fn sweep_clear_in(
             (x_lo, x_hi) = (x_lo.min(wx), x_hi.max(wx));
             (y_lo, y_hi) = (y_lo.min(wy), y_hi.max(wy));
         }
-        let inside = |p: &Point2<f64>| {
-            let (dx, dy) = (p.x - pose.x_m, p.y - pose.y_m);
-            let (qx, qy) = (co * dx + s * dy, -s * dx + co * dy);
-            qx >= f.min_x_m - m && qx <= f.max_x_m + m && qy >= f.min_y_m - m && qy <= f.max_y_m + m
-        };
+        let inside = |p: &Point2<f64>| in_grown_footprint(f, m, &pose, (s, co), p);
         if grid.any_in(
             (x_lo - GRID_SLACK_M, x_hi + GRID_SLACK_M),
             (y_lo - GRID_SLACK_M, y_hi + GRID_SLACK_M),
