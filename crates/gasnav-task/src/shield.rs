@@ -496,18 +496,17 @@ impl FootprintGuard {
             return chosen;
         }
         let start = Pose2::new(0.0, 0.0, 0.0);
-        let mut tried = Vec::with_capacity(Action::COUNT);
-        tried.push(chosen);
+        let mut tried = [false; Action::COUNT];
+        tried[chosen.index()] = true;
         let order = candidates
             .iter()
             .copied()
             .chain(MOVING)
             .chain([Action::Stop]);
         for a in order {
-            if tried.contains(&a) {
+            if std::mem::replace(&mut tried[a.index()], true) {
                 continue;
             }
-            tried.push(a);
             let clear = sweep_clear_in(
                 still,
                 robot,
@@ -1224,21 +1223,12 @@ mod tests {
         m: f64,
     ) -> bool {
         let f = &robot.footprint;
-        for pose in sweep_poses(robot, start, action, horizon_s) {
-            let (s, co) = pose.yaw_rad.sin_cos();
-            for p in points {
-                let (dx, dy) = (p.x - pose.x_m, p.y - pose.y_m);
-                let (qx, qy) = (co * dx + s * dy, -s * dx + co * dy);
-                if qx >= f.min_x_m - m
-                    && qx <= f.max_x_m + m
-                    && qy >= f.min_y_m - m
-                    && qy <= f.max_y_m + m
-                {
-                    return false;
-                }
-            }
-        }
-        true
+        sweep_poses(robot, start, action, horizon_s).all(|pose| {
+            let sin_cos = pose.yaw_rad.sin_cos();
+            !points
+                .iter()
+                .any(|p| in_grown_footprint(f, m, &pose, sin_cos, p))
+        })
     }
 
     #[test]
