@@ -40,6 +40,7 @@ fn bench(c: &mut Criterion) {
             GradientAscent::new(
                 GradientConfig {
                     window_proposals: 8,
+                    peak_goal: false,
                     ..GradientConfig::default()
                 },
                 1,

@@ -73,6 +73,13 @@ fn experts() -> Vec<(&'static str, ExpertConfig)> {
             "gradient ascent pooled over 8 proposals (1 per step, goal 1 m ahead)",
             ExpertConfig::Gradient(GradientConfig::pooled()),
         ),
+        (
+            "gradient ascent pooled over 8 proposals, goal at the fitted peak when nearer",
+            ExpertConfig::Gradient(GradientConfig {
+                peak_goal: true,
+                ..GradientConfig::pooled()
+            }),
+        ),
     ]
 }
 

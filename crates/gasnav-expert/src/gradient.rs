@@ -1,9 +1,10 @@
 //! Gradient ascent on a least-squares gradient estimated from the ring samples, optionally
-//! pooled over the readings of the last few proposals.
+//! pooled over the readings of the last few proposals, optionally stopping at the peak of a
+//! fitted paraboloid near the source.
 
 use std::collections::VecDeque;
 
-use nalgebra::{Matrix2, Point2, Vector2};
+use nalgebra::{Matrix2, Matrix4, Point2, Vector2, Vector4};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -24,6 +25,10 @@ pub struct GradientConfig {
     /// Proposals whose readings the fit pools, the current one included (>= 1; 1 = the
     /// current ring only). See [`GradientAscent`].
     pub window_proposals: u32,
+    /// Put the goal at the peak of the paraboloid fitted through the same readings
+    /// ([`fitted_peak`]) when that peak is nearer than `step_m` (not in the paper; default
+    /// off). See [`GradientAscent`].
+    pub peak_goal: bool,
 }
 
 impl Default for GradientConfig {
@@ -32,6 +37,7 @@ impl Default for GradientConfig {
             step_m: 0.25,
             max_steps_per_goal: 10,
             window_proposals: 1,
+            peak_goal: false,
         }
     }
 }
@@ -45,6 +51,7 @@ impl GradientConfig {
             step_m: 1.0,
             max_steps_per_goal: 1,
             window_proposals: 8,
+            peak_goal: false,
         }
     }
 
@@ -134,6 +141,48 @@ pub fn pooled_gradient(samples: &[(Point2<f64>, f64)]) -> Result<Vector2<f64>> {
     solve_normal_equations(&a, &b, reason)
 }
 
+/// Peak of the isotropic paraboloid `C ≈ a + g·d + (k/2)|d|²`, `d = p - origin`, fitted by least
+/// squares through `samples` (position, reading): `origin - g / k` when the fit is concave
+/// (`k < 0`).
+///
+/// A smooth single-peaked field is concave near its peak (an isotropic Gaussian of width sigma
+/// within sqrt(2) sigma of it, where its Laplacian is negative), and there the fitted peak is a
+/// Newton step toward the source: for that Gaussian, readings about a point r from the source
+/// put the peak 2r / (2 - r²/sigma²) away, 3 % beyond the source at r = sigma / 2.
+///
+/// `None` when the fit is convex or flat (curvature below 1e-9 of the largest reading over the
+/// samples' spread), or when the positions do not determine the four coefficients (fewer than
+/// four, all on one line, or all on one circle about `origin`).
+#[must_use]
+pub fn fitted_peak(samples: &[(Point2<f64>, f64)], origin: &Point2<f64>) -> Option<Point2<f64>> {
+    let mut a = Matrix4::zeros();
+    let mut b = Vector4::zeros();
+    let (mut spread, mut largest) = (0.0_f64, 0.0_f64);
+    for (p, c) in samples {
+        let d = p - origin;
+        let x = Vector4::new(1.0, d.x, d.y, 0.5 * d.norm_squared());
+        a += x * x.transpose();
+        b += x * *c;
+        spread = spread.max(d.norm_squared());
+        largest = largest.max(c.abs());
+    }
+    let cholesky = a.cholesky()?;
+    let pivots = cholesky.l_dirty().diagonal();
+    let (lo, hi) = pivots.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &v| {
+        (lo.min(v * v), hi.max(v * v))
+    });
+    if !(lo > 1e-12 * hi) {
+        return None;
+    }
+    let coef = cholesky.solve(&b);
+    let k = coef[3];
+    if !(-k * spread > 1e-9 * largest) {
+        return None;
+    }
+    let peak = origin - Vector2::new(coef[1], coef[2]) / k;
+    (peak.x.is_finite() && peak.y.is_finite()).then_some(peak)
+}
+
 /// Gradient ascent on a least-squares gradient estimated from the ring samples.
 ///
 /// Source: gradient-following chemotaxis as compared by Russell, Bab-Hadiashar, Shepherd & Wallace
@@ -155,6 +204,14 @@ pub fn pooled_gradient(samples: &[(Point2<f64>, f64)]) -> Result<Vector2<f64>> {
 /// the trajectory lengthens the baseline and the sample count averages the noise. The field is
 /// assumed to change little over the window; older readings are dropped. A degenerate pooled fit
 /// falls back to the current ring's.
+///
+/// # Stopping at the peak (`peak_goal`; not in the paper)
+/// A goal always `step_m` ahead overshoots near the source: 0.3 m from it, a 1 m step puts the
+/// goal 0.7 m beyond, and a policy reading the goal's distance is told the source is still 1 m
+/// away. With `peak_goal` the expert also fits a paraboloid through the same readings (the
+/// pooled ones, or the current ring and robot reading) and, when that fit is concave and its
+/// peak nearer than `step_m`, the goal is the peak ([`fitted_peak`]); otherwise the step above.
+/// docs/training.md ("Session 21") has the measured reason.
 #[derive(Debug, Clone)]
 pub struct GradientAscent {
     config: GradientConfig,
@@ -202,6 +259,18 @@ impl GradientAscent {
         Ok(pooled_gradient(&self.pooled).unwrap_or(ring))
     }
 
+    /// The peak of the paraboloid through this proposal's readings ([`fitted_peak`]), after
+    /// [`Self::gradient`] stored them.
+    fn peak(&mut self, obs: &GasObservation<'_>) -> Option<Point2<f64>> {
+        if self.config.window_proposals <= 1 {
+            self.pooled.clear();
+            self.pooled.push((obs.position, obs.concentration));
+            self.pooled
+                .extend(obs.ring.iter().map(|s| (s.position, s.concentration)));
+        }
+        fitted_peak(&self.pooled, &obs.position)
+    }
+
     /// The configuration.
     #[must_use]
     pub const fn config(&self) -> &GradientConfig {
@@ -225,6 +294,12 @@ impl Expert for GradientAscent {
 
     fn propose(&mut self, obs: &GasObservation<'_>) -> Result<Point2<f64>> {
         let gradient = self.gradient(obs)?;
+        if self.config.peak_goal
+            && let Some(peak) = self.peak(obs)
+            && (peak - obs.position).norm() < self.config.step_m
+        {
+            return Ok(obs.clamp_goal(peak));
+        }
         let norm = gradient.norm();
         let direction = if norm > 0.0 && norm.is_finite() {
             gradient / norm
@@ -378,5 +453,71 @@ mod tests {
             GradientAscent::new(zero, 0),
             Err(ExpertError::InvalidConfig { .. })
         ));
+    }
+
+    #[test]
+    fn fitted_peak_recovers_a_concave_paraboloid_and_refuses_the_rest() {
+        let source = Point2::new(1.5, -2.0);
+        let bowl = |q: Point2<f64>| 2.0 - 0.8 * (q - source).norm_squared();
+        let walk = |c: &dyn Fn(Point2<f64>) -> f64| -> Vec<(Point2<f64>, f64)> {
+            (0..3)
+                .flat_map(|t| {
+                    let p = Point2::new(0.6 + 0.08 * f64::from(t), -1.7);
+                    std::iter::once((p, c(p))).chain(
+                        ring_at(p, c)
+                            .into_iter()
+                            .map(|s| (s.position, s.concentration)),
+                    )
+                })
+                .collect()
+        };
+        let robot = Point2::new(0.76, -1.7);
+        let peak = fitted_peak(&walk(&bowl), &robot).unwrap();
+        assert_relative_eq!(peak, source, epsilon = 1e-9);
+        let dome = |q: Point2<f64>| 1.0 + (q - source).norm_squared();
+        assert_eq!(fitted_peak(&walk(&dome), &robot), None, "convex");
+        assert_eq!(fitted_peak(&walk(&|_| 0.7), &robot), None, "flat");
+        assert_eq!(fitted_peak(&walk(&|_| 0.0), &robot), None, "no gas");
+        let circle: Vec<(Point2<f64>, f64)> = ring_at(robot, bowl)
+            .into_iter()
+            .map(|s| (s.position, s.concentration))
+            .collect();
+        assert_eq!(fitted_peak(&circle, &robot), None, "one circle about the robot");
+        assert_eq!(fitted_peak(&circle[..3], &robot), None, "three samples");
+        assert_eq!(fitted_peak(&[], &robot), None);
+    }
+
+    /// The goals of two pooled experts, with and without `peak_goal`, after a walk of eight
+    /// proposals 8 cm apart along x that ends `end_m` short of a Gaussian source (sigma 2 m).
+    fn goals_after_a_walk(end_m: f64) -> (Point2<f64>, Point2<f64>, Point2<f64>) {
+        let source = Point2::new(3.0, 1.0);
+        let c = |q: Point2<f64>| (-(q - source).norm_squared() / 8.0).exp();
+        let mut plain = GradientAscent::new(GradientConfig::pooled(), 4).unwrap();
+        let peaked = GradientConfig {
+            peak_goal: true,
+            ..GradientConfig::pooled()
+        };
+        let mut peaked = GradientAscent::new(peaked, 4).unwrap();
+        let mut goals = (Point2::origin(), Point2::origin());
+        for t in 0..8 {
+            let p = source - Vector2::new(end_m + 0.08 * f64::from(7 - t), 0.0);
+            let ring = ring_at(p, c);
+            let obs = GasObservation::new(p, 0.0, c(p), &ring);
+            goals = (plain.propose(&obs).unwrap(), peaked.propose(&obs).unwrap());
+        }
+        (goals.0, goals.1, source)
+    }
+
+    #[test]
+    fn a_peak_goal_stops_at_a_gaussian_source_and_leaves_far_goals_alone() {
+        let (plain, peaked, source) = goals_after_a_walk(0.3);
+        assert!((plain - source).norm() > 0.6, "the 1 m step overshoots");
+        // The readings span 0.3-0.9 m from the source, where the fitted peak lies a few
+        // per cent of that distance beyond it (5 cm here): well inside the 0.2 m tolerance.
+        let miss = (peaked - source).norm();
+        assert!(miss < 0.08, "{miss}");
+        // 3.5 m out the Gaussian (sigma 2 m) is convex: the step is the plain one.
+        let (plain, peaked, _) = goals_after_a_walk(3.5);
+        assert_eq!(plain, peaked);
     }
 }
