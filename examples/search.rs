@@ -42,7 +42,9 @@ struct Args {
     #[arg(long)]
     checkpoint: Option<PathBuf>,
     /// Expert overriding the preset's and the policy's: gfoa, gfoa-plain, oracle, gradient,
-    /// gradient-pooled (the pooled setting of `configs/expert-pooled-gradient.toml`).
+    /// gradient-pooled (the pooled setting of `configs/expert-pooled-gradient.toml`),
+    /// gradient-pooled-peak (its goal stopped at the fitted peak,
+    /// `configs/expert-pooled-peak.toml`).
     #[arg(long)]
     expert: Option<String>,
     /// Number of episodes.
@@ -120,8 +122,13 @@ fn main() -> Result<()> {
             "oracle" => ExpertConfig::Oracle,
             "gradient" => ExpertConfig::Gradient(GradientConfig::default()),
             "gradient-pooled" => ExpertConfig::Gradient(GradientConfig::pooled()),
+            "gradient-pooled-peak" => ExpertConfig::Gradient(GradientConfig {
+                peak_goal: true,
+                ..GradientConfig::pooled()
+            }),
             other => anyhow::bail!(
-                "unknown expert `{other}` (gfoa, gfoa-plain, oracle, gradient, gradient-pooled)"
+                "unknown expert `{other}` (gfoa, gfoa-plain, oracle, gradient, gradient-pooled, \
+                 gradient-pooled-peak)"
             ),
         });
     }

@@ -7,7 +7,8 @@
 //! in `policies/pooled-3m-ensemble/`, `policies/pooled-3m-wait-ensemble/`,
 //! `policies/pooled-3m-wait-ensemble4/`, `policies/pooled-3m-wait-ensemble8/`,
 //! `policies/pooled-3m-shared-ensemble/`, `policies/pooled-3m-paper-schedule-ensemble/`,
-//! `policies/pooled-3m-utd2-ensemble/` (what `search` runs) and `policies/raw-3m-ensemble/`,
+//! `policies/pooled-3m-utd2-ensemble/`, its actors behind the peak-goal expert in
+//! `policies/pooled-3m-utd2-peak-ensemble/` (what `search` runs) and `policies/raw-3m-ensemble/`,
 //! load with the public API
 //! (gasnav-sac's `load_actor` through gasnav-task's `SacPolicy`), match their recorded tasks'
 //! frame shape, and drive a fixed easy episode (S_r 4x4/10; the policy's own expert, raw
@@ -204,6 +205,31 @@ fn ensemble_members(name: &str) -> Vec<String> {
         .collect()
 }
 
+/// The expert `policies/<name>/ensemble.toml` runs behind K instead of its members' own, if any.
+fn ensemble_expert(name: &str) -> Option<ExpertConfig> {
+    #[derive(serde::Deserialize)]
+    struct File {
+        expert: Option<ExpertConfig>,
+    }
+    let text = std::fs::read_to_string(policy_dir(name).join("ensemble.toml")).unwrap();
+    toml::from_str::<File>(&text).unwrap().expert
+}
+
+#[test]
+fn the_shipped_peak_ensemble_runs_the_peak_expert_of_configs() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/expert-pooled-peak.toml");
+    let file: ExpertConfig = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let peak = ExpertConfig::Gradient(GradientConfig {
+        peak_goal: true,
+        ..GradientConfig::pooled()
+    });
+    assert_eq!(file, peak);
+    assert_eq!(ensemble_expert("pooled-3m-utd2-peak-ensemble"), Some(peak));
+    for name in ["pooled-3m-utd2-ensemble", "raw-3m-ensemble"] {
+        assert_eq!(ensemble_expert(name), None, "{name}");
+    }
+}
+
 #[test]
 fn the_shipped_ensembles_vote_with_their_members_and_reach_the_source() {
     check_ensemble(
@@ -272,6 +298,15 @@ fn the_shipped_ensembles_vote_with_their_members_and_reach_the_source() {
         GuidanceMode::Expert,
     );
     check_ensemble(
+        "pooled-3m-utd2-peak-ensemble",
+        &[
+            "pooled-3m-utd2-ensemble/85-utd2-avg",
+            "pooled-3m-utd2-ensemble/86-utd2-avg",
+            "pooled-3m-utd2-ensemble/87-utd2-avg",
+        ],
+        GuidanceMode::Expert,
+    );
+    check_ensemble(
         "raw-3m-ensemble",
         &[
             "raw-3m-ensemble/34-raw",
@@ -297,7 +332,11 @@ fn check_ensemble(name: &str, want: &[&str], mode: GuidanceMode) {
     assert_eq!(tasks[0].guidance.mode, mode, "{name}");
     assert_eq!(tasks[0].image.range.max_range_m, 3.0, "{name}");
     let run = || {
-        let config = easy_config(&members[0], mode);
+        let mut config = easy_config(&members[0], mode);
+        if let Some(expert) = ensemble_expert(name) {
+            config.guidance.expert = expert;
+            config.guidance.max_steps_per_goal = None;
+        }
         let mut env = GasSearchEnv::new(config).unwrap();
         let actors = members
             .iter()

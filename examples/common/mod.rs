@@ -3,6 +3,7 @@
 #![allow(dead_code, reason = "each example uses a subset of the helpers")]
 
 use anyhow::{Context, Result, bail};
+use gasnav::expert::ExpertConfig;
 use gasnav::record::{self, ConcentrationGrid, Event, EventKind, GasReadings, StepRecord};
 use gasnav::sac::{ActionSelection, Environment, NetworkConfig, load_actor};
 use gasnav::sim::{Action, ObstacleShape, World};
@@ -64,7 +65,9 @@ fn is_actor_dir(dir: &Path) -> bool {
 }
 
 /// The file that makes a policy directory an ensemble of actors (`SacPolicy::ensemble`):
-/// `members = ["../pooled-3m", ...]`, actor directories relative to the ensemble's own.
+/// `members = ["../pooled-3m", ...]`, actor directories relative to the ensemble's own, and
+/// optionally an `[expert]` table, the expert behind K when the ensemble runs
+/// ([`deployment_expert`]).
 pub(crate) const ENSEMBLE_FILE: &str = "ensemble.toml";
 
 /// What [`ENSEMBLE_FILE`] holds.
@@ -73,20 +76,45 @@ pub(crate) const ENSEMBLE_FILE: &str = "ensemble.toml";
 struct EnsembleFile {
     /// The members' actor directories, relative to the ensemble's directory, in voting order.
     members: Vec<PathBuf>,
+    /// The expert behind K when the ensemble runs, instead of the one its members were trained
+    /// with (their `task.toml`'s `[guidance.expert]`).
+    #[serde(default)]
+    expert: Option<ExpertConfig>,
+}
+
+/// The parsed [`ENSEMBLE_FILE`] of `dir`, if it has one.
+fn ensemble_file(dir: &Path) -> Result<Option<EnsembleFile>> {
+    let file = dir.join(ENSEMBLE_FILE);
+    if !file.is_file() {
+        return Ok(None);
+    }
+    let text =
+        std::fs::read_to_string(&file).with_context(|| format!("reading {}", file.display()))?;
+    let parsed: EnsembleFile =
+        toml::from_str(&text).with_context(|| format!("parsing {}", file.display()))?;
+    if let Some(expert) = &parsed.expert {
+        expert
+            .validate()
+            .with_context(|| format!("the [expert] of {}", file.display()))?;
+    }
+    Ok(Some(parsed))
+}
+
+/// The expert the policy directory `dir` runs behind K when it is not the one its actors were
+/// trained with: its [`ENSEMBLE_FILE`]'s `[expert]` (e.g. `policies/pooled-3m-utd2-peak-ensemble`:
+/// the shipped actors with the goal stopped at the fitted peak, docs/training.md "Session 21").
+pub(crate) fn deployment_expert(dir: &Path) -> Result<Option<ExpertConfig>> {
+    Ok(ensemble_file(dir)?.and_then(|f| f.expert))
 }
 
 /// The actor directories the policy directory `dir` stands for: the members its
 /// [`ENSEMBLE_FILE`] names, in order, or `dir` itself when it has none. Every member must be an
 /// actor directory (no nested ensembles).
 pub(crate) fn policy_members(dir: &Path) -> Result<Vec<PathBuf>> {
-    let file = dir.join(ENSEMBLE_FILE);
-    if !file.is_file() {
+    let Some(parsed) = ensemble_file(dir)? else {
         return Ok(vec![dir.to_path_buf()]);
-    }
-    let text =
-        std::fs::read_to_string(&file).with_context(|| format!("reading {}", file.display()))?;
-    let parsed: EnsembleFile =
-        toml::from_str(&text).with_context(|| format!("parsing {}", file.display()))?;
+    };
+    let file = dir.join(ENSEMBLE_FILE);
     anyhow::ensure!(
         !parsed.members.is_empty(),
         "{} names no members",
@@ -123,6 +151,11 @@ pub(crate) fn display_relative(path: &Path) -> String {
 }
 
 /// The shipped policies `search` prefers, best first (then [`shipped_policy`]):
+/// - `pooled-3m-utd2-peak-ensemble`: the actors of `pooled-3m-utd2-ensemble` with the
+///   pooled-gradient expert's goal stopped at the fitted peak near the source, chosen by the
+///   rule fixed before it ran (docs/training.md, "Session 21");
+/// - `pooled-3m-utd2-ensemble`: three runs of the recipe below with twice the updates per step
+///   (session 18);
 /// - `pooled-3m-paper-schedule-ensemble`: an ensemble of three runs of one recipe on the
 ///   paper's 1,500 + 500 episodes (the pooled-gradient expert behind K, a 3 m range image, Stop
 ///   charged, one encoder shared by the critics and read by the actor, each run's weights
@@ -131,7 +164,8 @@ pub(crate) fn display_relative(path: &Path) -> String {
 /// - `pooled-3m-wait-ensemble8`: eight runs of the recipe with separate encoders;
 /// - `pooled-3m-wait-ensemble4` and `pooled-3m-wait-ensemble`: its first four and three;
 /// - `pooled-3m-wait-avg` (its first member), `pooled-3m`, `pooled`.
-const SHIPPED_PREFERENCE: [&str; 9] = [
+const SHIPPED_PREFERENCE: [&str; 10] = [
+    "pooled-3m-utd2-peak-ensemble",
     "pooled-3m-utd2-ensemble",
     "pooled-3m-paper-schedule-ensemble",
     "pooled-3m-shared-ensemble",
@@ -171,6 +205,7 @@ pub(crate) fn method_config(
 /// observation images (`[image]`: shape and normalisation) and, when both the policy's task and
 /// `config` take their goals from the expert, its frame layout (`guidance.mode`: K alone, or K
 /// and the raw-concentration image) and the expert behind K (`guidance.expert` and its
+/// schedule; an ensemble's [`deployment_expert`] replaces the members' own, with its own
 /// schedule). A policy must see the images it was trained to read, whatever the scene; callers
 /// that override the expert do so afterwards.
 ///
@@ -201,6 +236,12 @@ pub(crate) fn with_policy_inputs(mut config: TaskConfig, dir: Option<&Path>) -> 
             config.guidance.expert = guidance.expert;
             config.guidance.max_steps_per_goal = guidance.max_steps_per_goal;
         }
+    }
+    if let Some(expert) = deployment_expert(dir)?
+        && config.guidance.mode.uses_expert()
+    {
+        config.guidance.expert = expert;
+        config.guidance.max_steps_per_goal = None;
     }
     Ok(config)
 }

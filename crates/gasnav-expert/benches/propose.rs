@@ -47,6 +47,19 @@ fn bench(c: &mut Criterion) {
             )
             .unwrap(),
         ),
+        // The same with the goal stopped at the fitted peak (session 21): a 4 x 4 paraboloid fit
+        // and a residual pass over the 72 readings on top.
+        Box::new(
+            GradientAscent::new(
+                GradientConfig {
+                    window_proposals: 8,
+                    peak_goal: true,
+                    ..GradientConfig::default()
+                },
+                1,
+            )
+            .unwrap(),
+        ),
     ];
     let mut group = c.benchmark_group("propose_ring8");
     for e in &mut experts {
@@ -55,6 +68,29 @@ fn bench(c: &mut Criterion) {
             b.iter(|| black_box(e.propose(black_box(&obs)).unwrap()))
         });
     }
+    // Near the source the peak fit is concave and significant, so the peak is used: the
+    // slowest path of `peak_goal` (the residual pass and the variance solve run only there).
+    let near = Point2::new(1.7, 0.8);
+    let r_near = ring(near, 8);
+    let (c_near, source) = (
+        (-(near - Point2::new(2.0, 1.0)).norm_squared() / 2.0).exp(),
+        Point2::new(2.0, 1.0),
+    );
+    let obs_near = GasObservation::new(near, 0.4, c_near, &r_near);
+    let mut peaked = GradientAscent::new(
+        GradientConfig {
+            window_proposals: 8,
+            peak_goal: true,
+            ..GradientConfig::default()
+        },
+        1,
+    )
+    .unwrap();
+    let goal = peaked.propose(&obs_near).unwrap();
+    assert!((goal - source).norm() < 0.1, "the bench's near point uses the peak: {goal}");
+    group.bench_function("gradient-pooled-peak near the source", |b| {
+        b.iter(|| black_box(peaked.propose(black_box(&obs_near)).unwrap()))
+    });
     group.finish();
 }
 

@@ -141,6 +141,9 @@ pub fn pooled_gradient(samples: &[(Point2<f64>, f64)]) -> Result<Vector2<f64>> {
     solve_normal_equations(&a, &b, reason)
 }
 
+/// Standard errors by which [`fitted_peak`]'s curvature must lie below 0.
+pub const PEAK_MIN_T: f64 = 3.0;
+
 /// Peak of the isotropic paraboloid `C ≈ a + g·d + (k/2)|d|²`, `d = p - origin`, fitted by least
 /// squares through `samples` (position, reading): `origin - g / k` when the fit is concave
 /// (`k < 0`).
@@ -148,11 +151,20 @@ pub fn pooled_gradient(samples: &[(Point2<f64>, f64)]) -> Result<Vector2<f64>> {
 /// A smooth single-peaked field is concave near its peak (an isotropic Gaussian of width sigma
 /// within sqrt(2) sigma of it, where its Laplacian is negative), and there the fitted peak is a
 /// Newton step toward the source: for that Gaussian, readings about a point r from the source
-/// put the peak 2r / (2 - r²/sigma²) away, 3 % beyond the source at r = sigma / 2.
+/// put the peak 2r / (2 - r²/sigma²) away, 3 % beyond the source at r = sigma / 4 and 14 % at
+/// sigma / 2.
 ///
-/// `None` when the fit is convex or flat (curvature below 1e-9 of the largest reading over the
-/// samples' spread), or when the positions do not determine the four coefficients (fewer than
-/// four, all on one line, or all on one circle about `origin`).
+/// The curvature must be told apart from the readings' scatter about the fit: `k` at least
+/// [`PEAK_MIN_T`] standard errors below 0 (the least-squares standard error, from the residuals
+/// over `n - 4` degrees of freedom). Filament-like readings (gaps and spikes) give a concave fit
+/// somewhere as often as not; without this test its "peak" pulls the goal to a spot beside the
+/// robot, and the pooled expert's success on docs/experts.md's intermittent plume falls from
+/// 54 % to 0.4 %.
+///
+/// `None` when the fit is convex, flat (curvature below 1e-9 of the largest reading over the
+/// samples' spread) or not significantly concave, or when the positions do not determine the
+/// four coefficients with a residual to spare (five samples or fewer, all on one line, or all
+/// on one circle about `origin`).
 #[must_use]
 pub fn fitted_peak(samples: &[(Point2<f64>, f64)], origin: &Point2<f64>) -> Option<Point2<f64>> {
     let mut a = Matrix4::zeros();
@@ -168,15 +180,34 @@ pub fn fitted_peak(samples: &[(Point2<f64>, f64)], origin: &Point2<f64>) -> Opti
     }
     let cholesky = a.cholesky()?;
     let pivots = cholesky.l_dirty().diagonal();
-    let (lo, hi) = pivots.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), &v| {
-        (lo.min(v * v), hi.max(v * v))
-    });
-    if !(lo > 1e-12 * hi) {
+    let (lo, hi) = pivots
+        .iter()
+        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), &v| {
+            (lo.min(v * v), hi.max(v * v))
+        });
+    // False for a NaN pivot too.
+    let determined = lo > 1e-12 * hi;
+    if !determined {
         return None;
     }
     let coef = cholesky.solve(&b);
     let k = coef[3];
-    if !(-k * spread > 1e-9 * largest) {
+    let concave = -k * spread > 1e-9 * largest;
+    let dof = samples.len().saturating_sub(4);
+    if !concave || dof == 0 {
+        return None;
+    }
+    let rss: f64 = samples
+        .iter()
+        .map(|(p, c)| {
+            let d = p - origin;
+            let x = Vector4::new(1.0, d.x, d.y, 0.5 * d.norm_squared());
+            (c - x.dot(&coef)).powi(2)
+        })
+        .sum();
+    let k_variance = rss / dof as f64 * cholesky.solve(&Vector4::new(0.0, 0.0, 0.0, 1.0))[3];
+    let significant = k * k >= PEAK_MIN_T * PEAK_MIN_T * k_variance;
+    if !significant {
         return None;
     }
     let peak = origin - Vector2::new(coef[1], coef[2]) / k;
@@ -280,10 +311,11 @@ impl GradientAscent {
 
 impl Expert for GradientAscent {
     fn name(&self) -> &'static str {
-        if self.config.window_proposals > 1 {
-            "gradient-pooled"
-        } else {
-            "gradient"
+        match (self.config.window_proposals > 1, self.config.peak_goal) {
+            (true, true) => "gradient-pooled-peak",
+            (true, false) => "gradient-pooled",
+            (false, true) => "gradient-peak",
+            (false, false) => "gradient",
         }
     }
 
@@ -482,7 +514,11 @@ mod tests {
             .into_iter()
             .map(|s| (s.position, s.concentration))
             .collect();
-        assert_eq!(fitted_peak(&circle, &robot), None, "one circle about the robot");
+        assert_eq!(
+            fitted_peak(&circle, &robot),
+            None,
+            "one circle about the robot"
+        );
         assert_eq!(fitted_peak(&circle[..3], &robot), None, "three samples");
         assert_eq!(fitted_peak(&[], &robot), None);
     }
@@ -519,5 +555,54 @@ mod tests {
         // 3.5 m out the Gaussian (sigma 2 m) is convex: the step is the plain one.
         let (plain, peaked, _) = goals_after_a_walk(3.5);
         assert_eq!(plain, peaked);
+    }
+
+    #[test]
+    fn fitted_peak_ignores_the_concave_fits_of_scattered_readings() {
+        // A gentle slope read through filament-like noise (30 % gaps, the rest scaled by a
+        // factor in 0.5-1.5): the fit is concave in about half the windows, never significantly.
+        let mut noise = ChaCha8Rng::seed_from_u64(5);
+        let (mut concave, mut peaks) = (0, 0);
+        for _ in 0..200 {
+            let mut c = |q: Point2<f64>| {
+                let mean = 1.0 + 0.05 * q.x;
+                if noise.random_bool(0.3) {
+                    0.0
+                } else {
+                    mean * noise.random_range(0.5..1.5)
+                }
+            };
+            let samples: Vec<(Point2<f64>, f64)> = (0..8)
+                .flat_map(|t| {
+                    let p = Point2::new(0.08 * f64::from(t), 0.0);
+                    let here = c(p);
+                    std::iter::once((p, here))
+                        .chain(
+                            ring_at(p, &mut c)
+                                .into_iter()
+                                .map(|s| (s.position, s.concentration)),
+                        )
+                        .collect::<Vec<_>>()
+                })
+                .collect();
+            let robot = Point2::new(0.56, 0.0);
+            peaks += usize::from(fitted_peak(&samples, &robot).is_some());
+            concave += usize::from(paraboloid_curvature(&samples, &robot) < 0.0);
+        }
+        assert!(concave > 50, "{concave}");
+        assert!(peaks <= 4, "{peaks} of 200");
+    }
+
+    /// The curvature `k` of the least-squares paraboloid, without [`fitted_peak`]'s tests.
+    fn paraboloid_curvature(samples: &[(Point2<f64>, f64)], origin: &Point2<f64>) -> f64 {
+        let mut a = Matrix4::zeros();
+        let mut b = Vector4::zeros();
+        for (p, c) in samples {
+            let d = p - origin;
+            let x = Vector4::new(1.0, d.x, d.y, 0.5 * d.norm_squared());
+            a += x * x.transpose();
+            b += x * *c;
+        }
+        a.cholesky().unwrap().solve(&b)[3]
     }
 }

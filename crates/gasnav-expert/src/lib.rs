@@ -35,7 +35,9 @@ pub use error::{ExpertError, Result};
 pub use expert::Expert;
 pub use gfoa::{Gfoa, GfoaMove};
 pub use gfoa_config::{CauchyStep, GfoaConfig};
-pub use gradient::{GradientAscent, GradientConfig, pooled_gradient, ring_gradient};
+pub use gradient::{
+    GradientAscent, GradientConfig, PEAK_MIN_T, fitted_peak, pooled_gradient, ring_gradient,
+};
 pub use observation::{GasObservation, RingSample, SearchArea};
 pub use oracle::{Oracle, OracleAheadConfig};
 pub use run_and_tumble::{RunAndTumble, RunAndTumbleConfig};
