@@ -72,10 +72,8 @@ fn bench(c: &mut Criterion) {
     // slowest path of `peak_goal` (the residual pass and the variance solve run only there).
     let near = Point2::new(1.7, 0.8);
     let r_near = ring(near, 8);
-    let (c_near, source) = (
-        (-(near - Point2::new(2.0, 1.0)).norm_squared() / 2.0).exp(),
-        Point2::new(2.0, 1.0),
-    );
+    let source = Point2::new(2.0, 1.0);
+    let c_near = (-(near - source).norm_squared() / 2.0).exp();
     let obs_near = GasObservation::new(near, 0.4, c_near, &r_near);
     let mut peaked = GradientAscent::new(
         GradientConfig {
@@ -87,7 +85,10 @@ fn bench(c: &mut Criterion) {
     )
     .unwrap();
     let goal = peaked.propose(&obs_near).unwrap();
-    assert!((goal - source).norm() < 0.1, "the bench's near point uses the peak: {goal}");
+    assert!(
+        (goal - near).norm() < 0.5 && (goal - source).norm() < 0.2,
+        "the bench's near point uses the peak, not the 1 m step: {goal}"
+    );
     group.bench_function("gradient-pooled-peak near the source", |b| {
         b.iter(|| black_box(peaked.propose(black_box(&obs_near)).unwrap()))
     });
