@@ -8,7 +8,8 @@
 //! `policies/pooled-3m-wait-ensemble4/`, `policies/pooled-3m-wait-ensemble8/`,
 //! `policies/pooled-3m-shared-ensemble/`, `policies/pooled-3m-paper-schedule-ensemble/`,
 //! `policies/pooled-3m-utd2-ensemble/`, its actors behind the peak-goal expert in
-//! `policies/pooled-3m-utd2-peak-ensemble/` (what `search` runs) and `policies/raw-3m-ensemble/`,
+//! `policies/pooled-3m-utd2-peak-ensemble/`, three actors trained behind that expert in
+//! `policies/pooled-3m-peak-ensemble/` (what `search` runs) and `policies/raw-3m-ensemble/`,
 //! load with the public API
 //! (gasnav-sac's `load_actor` through gasnav-task's `SacPolicy`), match their recorded tasks'
 //! frame shape, and drive a fixed easy episode (S_r 4x4/10; the policy's own expert, raw
@@ -225,8 +226,18 @@ fn the_shipped_peak_ensemble_runs_the_peak_expert_of_configs() {
     });
     assert_eq!(file, peak);
     assert_eq!(ensemble_expert("pooled-3m-utd2-peak-ensemble"), Some(peak));
-    for name in ["pooled-3m-utd2-ensemble", "raw-3m-ensemble"] {
+    for name in [
+        "pooled-3m-utd2-ensemble",
+        "pooled-3m-peak-ensemble",
+        "raw-3m-ensemble",
+    ] {
         assert_eq!(ensemble_expert(name), None, "{name}");
+    }
+    // The members trained behind it carry it in their own task.
+    for member in ["97-peak-avg", "98-peak-avg", "99-peak-avg"] {
+        let dir = policy_dir("pooled-3m-peak-ensemble").join(member);
+        let task = TaskConfig::from_toml_file(&dir.join("task.toml")).unwrap();
+        assert_eq!(task.guidance.expert, peak, "{member}");
     }
 }
 
@@ -303,6 +314,15 @@ fn the_shipped_ensembles_vote_with_their_members_and_reach_the_source() {
             "pooled-3m-utd2-ensemble/85-utd2-avg",
             "pooled-3m-utd2-ensemble/86-utd2-avg",
             "pooled-3m-utd2-ensemble/87-utd2-avg",
+        ],
+        GuidanceMode::Expert,
+    );
+    check_ensemble(
+        "pooled-3m-peak-ensemble",
+        &[
+            "pooled-3m-peak-ensemble/97-peak-avg",
+            "pooled-3m-peak-ensemble/98-peak-avg",
+            "pooled-3m-peak-ensemble/99-peak-avg",
         ],
         GuidanceMode::Expert,
     );

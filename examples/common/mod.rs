@@ -102,7 +102,8 @@ fn ensemble_file(dir: &Path) -> Result<Option<EnsembleFile>> {
 
 /// The expert the policy directory `dir` runs behind K when it is not the one its actors were
 /// trained with: its [`ENSEMBLE_FILE`]'s `[expert]` (e.g. `policies/pooled-3m-utd2-peak-ensemble`:
-/// the shipped actors with the goal stopped at the fitted peak, docs/training.md "Session 21").
+/// the session-18 actors with the goal stopped at the fitted peak, docs/training.md "Session
+/// 21").
 pub(crate) fn deployment_expert(dir: &Path) -> Result<Option<ExpertConfig>> {
     Ok(ensemble_file(dir)?.and_then(|f| f.expert))
 }
@@ -151,9 +152,12 @@ pub(crate) fn display_relative(path: &Path) -> String {
 }
 
 /// The shipped policies `search` prefers, best first (then [`shipped_policy`]):
+/// - `pooled-3m-peak-ensemble`: three runs of the session-18 recipe with phase 2 behind the
+///   peak-goal expert, which they also run with, chosen by the rule fixed before they ran
+///   (docs/training.md, "Session 21");
 /// - `pooled-3m-utd2-peak-ensemble`: the actors of `pooled-3m-utd2-ensemble` with the
 ///   pooled-gradient expert's goal stopped at the fitted peak near the source, chosen by the
-///   rule fixed before it ran (docs/training.md, "Session 21");
+///   rule fixed before it ran (session 21);
 /// - `pooled-3m-utd2-ensemble`: three runs of the recipe below with twice the updates per step
 ///   (session 18);
 /// - `pooled-3m-paper-schedule-ensemble`: an ensemble of three runs of one recipe on the
@@ -164,7 +168,8 @@ pub(crate) fn display_relative(path: &Path) -> String {
 /// - `pooled-3m-wait-ensemble8`: eight runs of the recipe with separate encoders;
 /// - `pooled-3m-wait-ensemble4` and `pooled-3m-wait-ensemble`: its first four and three;
 /// - `pooled-3m-wait-avg` (its first member), `pooled-3m`, `pooled`.
-const SHIPPED_PREFERENCE: [&str; 10] = [
+const SHIPPED_PREFERENCE: [&str; 11] = [
+    "pooled-3m-peak-ensemble",
     "pooled-3m-utd2-peak-ensemble",
     "pooled-3m-utd2-ensemble",
     "pooled-3m-paper-schedule-ensemble",
