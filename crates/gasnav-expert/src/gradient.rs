@@ -167,15 +167,10 @@ pub const PEAK_MIN_T: f64 = 3.0;
 /// on one circle about `origin`).
 #[must_use]
 pub fn fitted_peak(samples: &[(Point2<f64>, f64)], origin: &Point2<f64>) -> Option<Point2<f64>> {
-    let mut a = Matrix4::zeros();
-    let mut b = Vector4::zeros();
+    let (a, b) = paraboloid_normal_equations(samples, origin);
     let (mut spread, mut largest) = (0.0_f64, 0.0_f64);
     for (p, c) in samples {
-        let d = p - origin;
-        let x = Vector4::new(1.0, d.x, d.y, 0.5 * d.norm_squared());
-        a += x * x.transpose();
-        b += x * *c;
-        spread = spread.max(d.norm_squared());
+        spread = spread.max((p - origin).norm_squared());
         largest = largest.max(c.abs());
     }
     let cholesky = a.cholesky()?;
@@ -199,11 +194,7 @@ pub fn fitted_peak(samples: &[(Point2<f64>, f64)], origin: &Point2<f64>) -> Opti
     }
     let rss: f64 = samples
         .iter()
-        .map(|(p, c)| {
-            let d = p - origin;
-            let x = Vector4::new(1.0, d.x, d.y, 0.5 * d.norm_squared());
-            (c - x.dot(&coef)).powi(2)
-        })
+        .map(|(p, c)| (c - paraboloid_features(p - origin).dot(&coef)).powi(2))
         .sum();
     let k_variance = rss / dof as f64 * cholesky.solve(&Vector4::new(0.0, 0.0, 0.0, 1.0))[3];
     let significant = k * k >= PEAK_MIN_T * PEAK_MIN_T * k_variance;
@@ -212,6 +203,27 @@ pub fn fitted_peak(samples: &[(Point2<f64>, f64)], origin: &Point2<f64>) -> Opti
     }
     let peak = origin - Vector2::new(coef[1], coef[2]) / k;
     (peak.x.is_finite() && peak.y.is_finite()).then_some(peak)
+}
+
+/// The regressors `(1, d.x, d.y, |d|²/2)` of [`fitted_peak`]'s paraboloid at offset `d`.
+fn paraboloid_features(d: Vector2<f64>) -> Vector4<f64> {
+    Vector4::new(1.0, d.x, d.y, 0.5 * d.norm_squared())
+}
+
+/// The least-squares normal equations `(Σ x xᵀ, Σ x c)` of [`fitted_peak`]'s paraboloid through
+/// `samples`, offsets from `origin`.
+fn paraboloid_normal_equations(
+    samples: &[(Point2<f64>, f64)],
+    origin: &Point2<f64>,
+) -> (Matrix4<f64>, Vector4<f64>) {
+    let mut a = Matrix4::zeros();
+    let mut b = Vector4::zeros();
+    for (p, c) in samples {
+        let x = paraboloid_features(p - origin);
+        a += x * x.transpose();
+        b += x * *c;
+    }
+    (a, b)
 }
 
 /// Gradient ascent on a least-squares gradient estimated from the ring samples.
@@ -595,14 +607,7 @@ mod tests {
 
     /// The curvature `k` of the least-squares paraboloid, without [`fitted_peak`]'s tests.
     fn paraboloid_curvature(samples: &[(Point2<f64>, f64)], origin: &Point2<f64>) -> f64 {
-        let mut a = Matrix4::zeros();
-        let mut b = Vector4::zeros();
-        for (p, c) in samples {
-            let d = p - origin;
-            let x = Vector4::new(1.0, d.x, d.y, 0.5 * d.norm_squared());
-            a += x * x.transpose();
-            b += x * *c;
-        }
+        let (a, b) = paraboloid_normal_equations(samples, origin);
         a.cholesky().unwrap().solve(&b)[3]
     }
 }
