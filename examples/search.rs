@@ -122,10 +122,7 @@ fn main() -> Result<()> {
             "oracle" => ExpertConfig::Oracle,
             "gradient" => ExpertConfig::Gradient(GradientConfig::default()),
             "gradient-pooled" => ExpertConfig::Gradient(GradientConfig::pooled()),
-            "gradient-pooled-peak" => ExpertConfig::Gradient(GradientConfig {
-                peak_goal: true,
-                ..GradientConfig::pooled()
-            }),
+            "gradient-pooled-peak" => ExpertConfig::Gradient(GradientConfig::pooled_peak()),
             other => anyhow::bail!(
                 "unknown expert `{other}` (gfoa, gfoa-plain, oracle, gradient, gradient-pooled, \
                  gradient-pooled-peak)"

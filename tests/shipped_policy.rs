@@ -220,10 +220,7 @@ fn ensemble_expert(name: &str) -> Option<ExpertConfig> {
 fn the_shipped_peak_ensemble_runs_the_peak_expert_of_configs() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs/expert-pooled-peak.toml");
     let file: ExpertConfig = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    let peak = ExpertConfig::Gradient(GradientConfig {
-        peak_goal: true,
-        ..GradientConfig::pooled()
-    });
+    let peak = ExpertConfig::Gradient(GradientConfig::pooled_peak());
     assert_eq!(file, peak);
     assert_eq!(ensemble_expert("pooled-3m-utd2-peak-ensemble"), Some(peak));
     for name in [

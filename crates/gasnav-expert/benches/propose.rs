@@ -29,6 +29,11 @@ fn bench(c: &mut Criterion) {
     let p = Point2::new(0.3, -0.2);
     let r = ring(p, 8);
     let obs = GasObservation::new(p, 0.4, 0.2, &r).with_wind(Vector2::new(-1.0, -0.5));
+    let peaked_config = GradientConfig {
+        window_proposals: 8,
+        peak_goal: true,
+        ..GradientConfig::default()
+    };
     let mut experts: Vec<Box<dyn Expert>> = vec![
         Box::new(Gfoa::new(GfoaConfig::default(), 1).unwrap()),
         Box::new(RunAndTumble::new(RunAndTumbleConfig::default(), 1).unwrap()),
@@ -49,17 +54,7 @@ fn bench(c: &mut Criterion) {
         ),
         // The same with the goal stopped at the fitted peak (session 21): a 4 x 4 paraboloid fit
         // and a residual pass over the 72 readings on top.
-        Box::new(
-            GradientAscent::new(
-                GradientConfig {
-                    window_proposals: 8,
-                    peak_goal: true,
-                    ..GradientConfig::default()
-                },
-                1,
-            )
-            .unwrap(),
-        ),
+        Box::new(GradientAscent::new(peaked_config, 1).unwrap()),
     ];
     let mut group = c.benchmark_group("propose_ring8");
     for e in &mut experts {
@@ -75,15 +70,7 @@ fn bench(c: &mut Criterion) {
     let source = Point2::new(2.0, 1.0);
     let c_near = (-(near - source).norm_squared() / 2.0).exp();
     let obs_near = GasObservation::new(near, 0.4, c_near, &r_near);
-    let mut peaked = GradientAscent::new(
-        GradientConfig {
-            window_proposals: 8,
-            peak_goal: true,
-            ..GradientConfig::default()
-        },
-        1,
-    )
-    .unwrap();
+    let mut peaked = GradientAscent::new(peaked_config, 1).unwrap();
     let goal = peaked.propose(&obs_near).unwrap();
     assert!(
         (goal - near).norm() < 0.5 && (goal - source).norm() < 0.2,

@@ -75,10 +75,7 @@ fn experts() -> Vec<(&'static str, ExpertConfig)> {
         ),
         (
             "gradient ascent pooled over 8 proposals, goal at the fitted peak when nearer",
-            ExpertConfig::Gradient(GradientConfig {
-                peak_goal: true,
-                ..GradientConfig::pooled()
-            }),
+            ExpertConfig::Gradient(GradientConfig::pooled_peak()),
         ),
     ]
 }

@@ -55,6 +55,16 @@ impl GradientConfig {
         }
     }
 
+    /// [`GradientConfig::pooled`] with its goal stopped at the fitted peak near the source
+    /// (`peak_goal`; session 21, `configs/expert-pooled-peak.toml`).
+    #[must_use]
+    pub const fn pooled_peak() -> Self {
+        Self {
+            peak_goal: true,
+            ..Self::pooled()
+        }
+    }
+
     /// Checks every field against its documented range.
     ///
     /// # Errors
@@ -541,11 +551,7 @@ mod tests {
         let source = Point2::new(3.0, 1.0);
         let c = |q: Point2<f64>| (-(q - source).norm_squared() / 8.0).exp();
         let mut plain = GradientAscent::new(GradientConfig::pooled(), 4).unwrap();
-        let peaked = GradientConfig {
-            peak_goal: true,
-            ..GradientConfig::pooled()
-        };
-        let mut peaked = GradientAscent::new(peaked, 4).unwrap();
+        let mut peaked = GradientAscent::new(GradientConfig::pooled_peak(), 4).unwrap();
         let mut goals = (Point2::origin(), Point2::origin());
         for t in 0..8 {
             let p = source - Vector2::new(end_m + 0.08 * f64::from(7 - t), 0.0);
