@@ -40,7 +40,7 @@ use crate::error::{Result, TaskError};
 use crate::info::StepInfo;
 use crate::shield::PointGrid;
 use gasnav_sim::Pose2;
-use nalgebra::{Point2, Vector2, Vector3};
+use nalgebra::{Isometry2, Point2, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// Distance between the predicted positions of one moved point, m (half a grid cell of the
@@ -67,6 +67,13 @@ pub const MOVER_CLUSTER_M: f64 = 0.1;
 
 /// Largest velocity difference within a mover's cluster, m/s ([`MOVER_CLUSTER_POINTS`]).
 pub const MOVER_CLUSTER_SPEED_M_S: f64 = 0.05;
+
+/// A moved point counts as a mover for the shield's evasion only when its previous point lies
+/// this close (m) to a point that moved in the scan before with a velocity within
+/// [`MOVER_CLUSTER_SPEED_M_S`] of its own: a mover keeps its velocity from scan to scan, while
+/// a still face resampled at other spots moves by a new fraction of its sample spacing each time
+/// (docs/decisions.md, session 22).
+pub const MOVER_TRACK_GATE_M: f64 = 0.05;
 
 /// Most points the blind-spot memory holds (the newest are kept).
 const MAX_REMEMBERED: usize = 8192;
@@ -261,6 +268,13 @@ pub(crate) struct ScanMemory {
     movers: Vec<(Point2<f64>, Vector2<f64>)>,
     /// Scratch: every moved point and its velocity.
     moved_velocities: Vec<(Point2<f64>, Vector2<f64>)>,
+    /// The previous scan's moved points, where they were before it, and their velocities
+    /// (map frame).
+    previous_moved: Vec<(Point2<f64>, Vector2<f64>)>,
+    /// Scratch: each moved point's previous point.
+    moved_from: Vec<Point2<f64>>,
+    /// Scratch: `previous_moved` in the current frame.
+    previous_here_moved: Vec<(Point2<f64>, Vector2<f64>)>,
     /// How many of the points the last update added are predicted positions (they come first).
     predicted: usize,
     /// Scratch.
@@ -280,6 +294,7 @@ impl ScanMemory {
         self.hidden.clear();
         self.moving_s = 0.0;
         self.movers.clear();
+        self.previous_moved.clear();
         self.predicted = 0;
     }
 
@@ -340,6 +355,7 @@ impl ScanMemory {
             Some(_) => {}
             None => {
                 self.hidden.clear();
+                self.previous_moved.clear();
                 self.moving_s = 0.0;
             }
         }
@@ -358,7 +374,7 @@ impl ScanMemory {
         }
         if let Some(dt_s) = dt_s {
             if config.predicts_motion() {
-                self.predict_motion(config, dt_s, reach_m, &to_base);
+                self.predict_motion(config, dt_s, reach_m, &map_from_base);
             }
             self.predicted = self.added.len();
             if config.remembers_blind_spot() {
@@ -395,9 +411,11 @@ impl ScanMemory {
         config: &ShieldConfig,
         dt_s: f64,
         reach_m: f64,
-        to_base: &impl Fn(&Point2<f64>) -> Point2<f64>,
+        map_from_base: &Isometry2<f64>,
     ) {
+        let to_base = |q: &Point2<f64>| map_from_base.inverse_transform_point(q);
         self.moved_velocities.clear();
+        self.moved_from.clear();
         let max_step_m = config.max_speed_m_s * dt_s;
         self.previous_here.clear();
         self.previous_here
@@ -432,7 +450,10 @@ impl ScanMemory {
             }
             self.moved.extend([*p, q]);
             let velocity = (p - q) / dt_s;
-            self.moved_velocities.push((*p, velocity));
+            if config.evades() {
+                self.moved_velocities.push((*p, velocity));
+                self.moved_from.push(q);
+            }
             let ahead_m = velocity.norm() * config.lookahead_s;
             let n = (ahead_m / PREDICTION_SPACING_M).ceil() as usize;
             for k in 1..=n {
@@ -441,19 +462,50 @@ impl ScanMemory {
             }
         }
         if config.evades() {
-            let all = &self.moved_velocities;
-            let (r2, dv2) = (
-                MOVER_CLUSTER_M * MOVER_CLUSTER_M,
-                MOVER_CLUSTER_SPEED_M_S * MOVER_CLUSTER_SPEED_M_S,
-            );
-            self.movers.extend(all.iter().copied().filter(|(p, v)| {
-                all.iter()
-                    .filter(|(q, w)| (p - q).norm_squared() <= r2 && (v - w).norm_squared() <= dv2)
-                    .take(MOVER_CLUSTER_POINTS)
-                    .count()
-                    >= MOVER_CLUSTER_POINTS
-            }));
+            self.track_movers(map_from_base);
         }
+    }
+
+    /// Sets `self.movers` to the moved points that are both tracked and in a coherent cluster
+    /// ([`MOVER_TRACK_GATE_M`], [`MOVER_CLUSTER_POINTS`]), and remembers every moved point for
+    /// the next scan's tracking.
+    fn track_movers(&mut self, map_from_base: &Isometry2<f64>) {
+        let (r2, dv2, g2) = (
+            MOVER_CLUSTER_M * MOVER_CLUSTER_M,
+            MOVER_CLUSTER_SPEED_M_S * MOVER_CLUSTER_SPEED_M_S,
+            MOVER_TRACK_GATE_M * MOVER_TRACK_GATE_M,
+        );
+        let rotation = map_from_base.rotation;
+        self.previous_here_moved.clear();
+        self.previous_here_moved
+            .extend(self.previous_moved.iter().map(|(r, w)| {
+                (
+                    map_from_base.inverse_transform_point(r),
+                    rotation.inverse_transform_vector(w),
+                )
+            }));
+        let (all, before) = (&self.moved_velocities, &self.previous_here_moved);
+        let tracked = |v: &Vector2<f64>, from: &Point2<f64>| {
+            before
+                .iter()
+                .any(|(r, w)| (r - from).norm_squared() <= g2 && (v - w).norm_squared() <= dv2)
+        };
+        let clustered = |p: &Point2<f64>, v: &Vector2<f64>| {
+            all.iter()
+                .filter(|(q, w)| (p - q).norm_squared() <= r2 && (v - w).norm_squared() <= dv2)
+                .take(MOVER_CLUSTER_POINTS)
+                .count()
+                >= MOVER_CLUSTER_POINTS
+        };
+        self.movers.extend(
+            all.iter()
+                .zip(&self.moved_from)
+                .filter(|((p, v), from)| tracked(v, from) && clustered(p, v))
+                .map(|(moved, _)| *moved),
+        );
+        self.previous_moved.clear();
+        self.previous_moved
+            .extend(all.iter().map(|(p, v)| (map_from_base * p, rotation * v)));
     }
 
     /// Keeps the previous scan's low points and the remembered ones that are hidden below the
@@ -611,6 +663,74 @@ mod tests {
         let pose = Pose2::new(0.0, 0.0, 0.0);
         assert!(added(&mut memory, &info(1, pose), &face(0.52), LOW_M).is_empty());
         assert!(added(&mut memory, &info(2, pose), &face(0.44), LOW_M).is_empty());
+    }
+
+    /// The evasion's movers and the first pass's moved points after each of `scans`, seen half a
+    /// second apart by the robot at the origin (map frame, at [`HIGH_M`]).
+    fn movers_after(scans: &[Vec<Point2<f64>>]) -> Vec<(Vec<(Point2<f64>, Vector2<f64>)>, usize)> {
+        let config = ShieldConfig {
+            evade_horizon_s: 3.0,
+            ..ShieldConfig::default()
+        };
+        let mut memory = ScanMemory::default();
+        let pose = Pose2::new(0.0, 0.0, 0.0);
+        (1..)
+            .zip(scans)
+            .map(|(step, points)| {
+                let mut all = points.clone();
+                let heights = vec![HIGH_M; all.len()];
+                memory.update(&config, &info(step, pose), &view(), &mut all, &heights, 1.5);
+                (memory.movers().to_vec(), memory.moved.len() / 2)
+            })
+            .collect()
+    }
+
+    /// A face across the x axis at `x`, sampled every `spacing_m` from `y0` to past 0.5 m.
+    fn sparse_face(x: f64, y0: f64, spacing_m: f64) -> Vec<Point2<f64>> {
+        (0..)
+            .map(|i| Point2::new(x, y0 + f64::from(i) * spacing_m))
+            .take_while(|p| p.y <= 0.5)
+            .collect()
+    }
+
+    #[test]
+    fn a_still_face_sampled_at_other_spots_is_no_mover() {
+        // The LiDAR's spots on a face shift as the robot drives past it: here by 2.2 cm along a
+        // face sampled every 4.6 cm, beyond the 2 cm still tolerance, then back. The nearest
+        // previous points make every spot look moved, coherently (the first pass extrapolates
+        // them), but each time the other way: no track. (Spots that drifted the same way scan
+        // after scan would be tracked: the tracker removes false motion that changes.)
+        let scans: Vec<_> = [0.0, 0.022, 0.0, 0.022]
+            .iter()
+            .map(|dy| sparse_face(0.6, -0.5 + dy, 0.046))
+            .collect();
+        let after = movers_after(&scans);
+        for (i, (movers, moved)) in after.iter().enumerate().skip(1) {
+            assert!(*moved >= 20, "scan {i}: {moved}");
+            assert!(movers.is_empty(), "scan {i}: {movers:?}");
+        }
+    }
+
+    #[test]
+    fn a_mover_is_evaded_once_tracked_over_two_scans() {
+        // A face closing at 0.1 m/s, finely sampled: its first move is not yet a mover.
+        let scans: Vec<_> = [0.6, 0.55, 0.5, 0.45]
+            .iter()
+            .map(|&x| sparse_face(x, -0.5, 0.01))
+            .collect();
+        let after = movers_after(&scans);
+        assert!(after[1].0.is_empty() && after[1].1 > 90);
+        for (movers, moved) in &after[2..] {
+            // All but the ends, whose clusters are too small.
+            assert!(movers.len() + 4 >= *moved, "{} of {moved}", movers.len());
+            for (_, v) in movers {
+                approx::assert_relative_eq!(v.x, -0.1, epsilon = 1e-9);
+                approx::assert_relative_eq!(v.y, 0.0, epsilon = 1e-9);
+            }
+        }
+        // One that stops, or turns back, loses its track at once.
+        let halted = movers_after(&[scans[0].clone(), scans[1].clone(), scans[2].clone(), scans[1].clone()]);
+        assert!(!halted[2].0.is_empty() && halted[3].0.is_empty());
     }
 
     #[test]
@@ -792,8 +912,11 @@ mod tests {
             .unwrap();
         // 0.1 m/s from behind. The footprint grown by the 3 cm margin starts at x = -0.132 m,
         // which the face, at -0.20 m now, reaches after 0.68 s: the ninth twelfth of a second.
-        guard.observe(&input(&info(1, pose), &scan(-0.25), &mount, &robot));
-        guard.observe(&input(&info(2, pose), &scan(-0.20), &mount, &robot));
+        // Its first move is not yet tracked.
+        guard.observe(&input(&info(1, pose), &scan(-0.30), &mount, &robot));
+        guard.observe(&input(&info(2, pose), &scan(-0.25), &mount, &robot));
+        assert_eq!(guard.mover_contact_s(Action::Stop, &robot), None);
+        guard.observe(&input(&info(3, pose), &scan(-0.20), &mount, &robot));
         let stop = guard.mover_contact_s(Action::Stop, &robot).unwrap();
         assert!((stop - 9.0 / 12.0).abs() < 1e-9, "{stop}");
         // Forward (0.165 m/s) outruns it.
@@ -801,14 +924,16 @@ mod tests {
         assert_eq!(guard.first_safe(&[Action::Stop], &robot), Action::Forward);
         // Without evasion the same scans leave the parked robot where it is.
         let mut plain = FootprintGuard::new(&vfh).unwrap();
-        plain.observe(&input(&info(1, pose), &scan(-0.25), &mount, &robot));
-        plain.observe(&input(&info(2, pose), &scan(-0.20), &mount, &robot));
+        for (step, x) in [(1, -0.30), (2, -0.25), (3, -0.20)] {
+            plain.observe(&input(&info(step, pose), &scan(x), &mount, &robot));
+        }
         assert_eq!(plain.first_safe(&[Action::Stop], &robot), Action::Stop);
         assert_eq!(plain.mover_contact_s(Action::Stop, &robot), None);
         // Nor does a box driving away.
         guard.reset();
-        guard.observe(&input(&info(1, pose), &scan(-0.20), &mount, &robot));
-        guard.observe(&input(&info(2, pose), &scan(-0.25), &mount, &robot));
+        for (step, x) in [(1, -0.15), (2, -0.20), (3, -0.25)] {
+            guard.observe(&input(&info(step, pose), &scan(x), &mount, &robot));
+        }
         assert_eq!(guard.mover_contact_s(Action::Stop, &robot), None);
         assert_eq!(guard.first_safe(&[Action::Stop], &robot), Action::Stop);
     }
@@ -828,18 +953,14 @@ mod tests {
             .unwrap()
             .with_shield(evading)
             .unwrap();
-        guard.observe(&input(
-            &info(1, pose),
-            &face_scan(0.20, &mount),
-            &mount,
-            &robot,
-        ));
-        guard.observe(&input(
-            &info(2, pose),
-            &face_scan(0.15, &mount),
-            &mount,
-            &robot,
-        ));
+        for (step, x) in [(1, 0.25), (2, 0.20), (3, 0.15)] {
+            guard.observe(&input(
+                &info(step, pose),
+                &face_scan(x, &mount),
+                &mount,
+                &robot,
+            ));
+        }
         // The grown front (x = 0.068 m) is reached after 0.82 s: the tenth twelfth.
         let stop = guard.mover_contact_s(Action::Stop, &robot).unwrap();
         assert!((stop - 10.0 / 12.0).abs() < 1e-9, "{stop}");
