@@ -20,6 +20,13 @@
 //! Each moved point adds predicted positions along its velocity up to `lookahead_s` ahead, every
 //! [`PREDICTION_SPACING_M`].
 //!
+//! **Movers.** The shield's evasion in time ([`ShieldConfig::evade_horizon_s`]) extrapolates
+//! fewer points, and much farther: the moved points that lie in a coherent cluster
+//! ([`MOVER_CLUSTER_POINTS`]) and are *tracked* ([`MOVER_TRACK_GATE_M`]), that is, whose
+//! previous point moved in the scan before with a like velocity. A still face that the LiDAR
+//! samples at other spots as the robot drives past it looks moved, coherently, by a fraction of
+//! its sample spacing that changes from scan to scan; a box that drives keeps its velocity.
+//!
 //! **Blind spot.** The VLP-16's lowest beam (-15 deg) leaves the LiDAR 0.18 m above the floor,
 //! so it passes over a 10 cm box closer than about 0.3 m: the box vanishes from the scan as the
 //! robot drives up to it. The memory keeps the still band points of earlier scans while they
@@ -59,7 +66,8 @@ const MOVER_MARGIN_M: f64 = 0.05;
 /// points, itself included, within [`MOVER_CLUSTER_M`] of it and [`MOVER_CLUSTER_SPEED_M_S`]
 /// of its velocity: a moving box shows many points with one velocity. This removes scattered
 /// false motion only: a still face that the LiDAR resamples at other spots as the robot drives
-/// past it can move coherently too (docs/decisions.md, session 20).
+/// past it can move coherently too, which the tracker ([`MOVER_TRACK_GATE_M`]) removes
+/// (docs/decisions.md, sessions 20 and 22).
 pub const MOVER_CLUSTER_POINTS: usize = 5;
 
 /// Radius of a mover's cluster, m ([`MOVER_CLUSTER_POINTS`]).
@@ -262,14 +270,14 @@ pub(crate) struct ScanMemory {
     /// `base_footprint` frame): low points next to them belong to a mover and are not
     /// remembered.
     moved: Vec<Point2<f64>>,
-    /// The points that moved since the previous scan in a coherent cluster
-    /// ([`MOVER_CLUSTER_POINTS`]; current `base_footprint` frame) and their velocities, m/s: what
-    /// the shield's evasion extrapolates in time.
+    /// The points that moved since the previous scan in a coherent cluster and are tracked
+    /// ([`MOVER_CLUSTER_POINTS`], [`MOVER_TRACK_GATE_M`]; current `base_footprint` frame) and
+    /// their velocities, m/s: what the shield's evasion extrapolates in time.
     movers: Vec<(Point2<f64>, Vector2<f64>)>,
     /// Scratch: every moved point and its velocity.
     moved_velocities: Vec<(Point2<f64>, Vector2<f64>)>,
-    /// The previous scan's moved points, where they were before it, and their velocities
-    /// (map frame).
+    /// The previous scan's moved points and their velocities (map frame): the tracks the next
+    /// scan's moved points continue. Only kept while the shield evades.
     previous_moved: Vec<(Point2<f64>, Vector2<f64>)>,
     /// Scratch: each moved point's previous point.
     moved_from: Vec<Point2<f64>>,
@@ -298,9 +306,9 @@ impl ScanMemory {
         self.predicted = 0;
     }
 
-    /// The points that moved since the previous scan in a coherent cluster
-    /// ([`MOVER_CLUSTER_POINTS`]) and their velocities (m/s), current `base_footprint` frame, as
-    /// of the last update; empty unless the shield evades.
+    /// The points that moved since the previous scan in a coherent cluster and are tracked
+    /// ([`MOVER_CLUSTER_POINTS`], [`MOVER_TRACK_GATE_M`]) and their velocities (m/s), current
+    /// `base_footprint` frame, as of the last update; empty unless the shield evades.
     pub(crate) fn movers(&self) -> &[(Point2<f64>, Vector2<f64>)] {
         &self.movers
     }

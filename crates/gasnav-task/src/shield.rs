@@ -475,7 +475,8 @@ impl FootprintGuard {
     }
 
     /// `chosen`, unless a point that moved since the previous scan (in a coherent cluster,
-    /// [`MOVER_CLUSTER_POINTS`](crate::MOVER_CLUSTER_POINTS)), extrapolated along its
+    /// [`MOVER_CLUSTER_POINTS`](crate::MOVER_CLUSTER_POINTS), and tracked from the scan before,
+    /// [`MOVER_TRACK_GATE_M`](crate::MOVER_TRACK_GATE_M)), extrapolated along its
     /// velocity, is predicted to come within the safety margin of the robot's footprint within
     /// [`ShieldConfig::evade_horizon_s`] while the robot executes it (and goes on executing it
     /// past the control period). Then the action predicted to be struck latest (never, best),
@@ -526,8 +527,8 @@ impl FootprintGuard {
         best.0
     }
 
-    /// When a point that moved since the previous scan, at its position now plus its velocity
-    /// times `t`, first lies in the footprint grown by the safety margin while the robot drives
+    /// When a mover (a point that moved since the previous scan, clustered and tracked, see
+    /// [`FootprintGuard::evade`]), at its position now plus its velocity times `t`, first lies in the footprint grown by the safety margin while the robot drives
     /// `action` for `t`, s, for `t` within [`ShieldConfig::evade_horizon_s`]
     /// (12 times a second, both ends included); `None` when it never does.
     #[must_use]
