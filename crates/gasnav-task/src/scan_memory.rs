@@ -83,6 +83,17 @@ pub const MOVER_CLUSTER_SPEED_M_S: f64 = 0.05;
 /// (docs/decisions.md, session 22).
 pub const MOVER_TRACK_GATE_M: f64 = 0.05;
 
+/// Bearing bins of the previous scan's depth profile ([`OCCLUSION_MARGIN_M`]): 1 deg each.
+const OCCLUSION_BINS: usize = 360;
+
+/// A tracked mover counts for the shield's evasion only when the previous scan saw its spot:
+/// when no point of the previous scan within a bearing bin of it (seen from the LiDAR's
+/// previous position) lay nearer than it by more than this, m. A box that drives enters space
+/// the previous scan saw through or to; the points of a face that the robot's motion uncovers
+/// from behind a nearer obstacle are new, and their nearest previous points make them look moved
+/// along the face, as steadily as the robot drives.
+pub const OCCLUSION_MARGIN_M: f64 = 0.05;
+
 /// Most points the blind-spot memory holds (the newest are kept).
 const MAX_REMEMBERED: usize = 8192;
 
@@ -173,10 +184,14 @@ impl ShieldConfig {
         Ok(())
     }
 
-    /// Farthest a predicted position lies from its measured point, m.
+    /// Farthest a predicted position lies from its measured point, m: `lookahead_s` ahead, or
+    /// `evade_horizon_s` for the evasion's movers. The shield's memory keeps the points this
+    /// much beyond its check's reach, since they can move into it.
     #[must_use]
     pub fn max_extrapolation_m(&self) -> f64 {
-        if self.predicts_motion() {
+        if self.evades() {
+            self.max_speed_m_s * self.lookahead_s.max(self.evade_horizon_s)
+        } else if self.predicts_motion() {
             self.max_speed_m_s * self.lookahead_s
         } else {
             0.0
@@ -244,6 +259,15 @@ struct Seen {
 /// of such points (consecutive in the scan) are merged; the blind-spot memory merges all.
 const MERGE_CELL_M: f64 = 0.005;
 
+/// The bearing bin ([`OCCLUSION_BINS`]) and range (m) of `p` (`base_footprint` frame) seen from
+/// the LiDAR.
+fn bearing_bin(p: &Point2<f64>, view: &LidarView) -> (usize, f64) {
+    let (dx, dy) = (p.x - view.mount_m.x, p.y - view.mount_m.y);
+    let turn = dy.atan2(dx).rem_euclid(std::f64::consts::TAU) / std::f64::consts::TAU;
+    let bin = ((turn * OCCLUSION_BINS as f64) as usize).min(OCCLUSION_BINS - 1);
+    (bin, dx.hypot(dy))
+}
+
 /// The merge cell of `p`.
 fn merge_cell(p: &Point2<f64>) -> (i64, i64) {
     (
@@ -281,6 +305,9 @@ pub(crate) struct ScanMemory {
     previous_moved: Vec<(Point2<f64>, Vector2<f64>)>,
     /// Scratch: each moved point's previous point.
     moved_from: Vec<Point2<f64>>,
+    /// The previous scan's nearest point at or above the LiDAR per bearing bin, seen from where
+    /// the LiDAR was ([`OCCLUSION_BINS`]), m. Only kept while the shield evades.
+    previous_depth: Vec<f64>,
     /// Scratch: `previous_moved` in the current frame.
     previous_here_moved: Vec<(Point2<f64>, Vector2<f64>)>,
     /// How many of the points the last update added are predicted positions (they come first).
@@ -384,12 +411,25 @@ impl ScanMemory {
             if config.predicts_motion() {
                 self.predict_motion(config, dt_s, reach_m, &map_from_base);
             }
+            if config.evades() {
+                self.drop_occluded(&map_from_base, view);
+            }
             self.predicted = self.added.len();
             if config.remembers_blind_spot() {
                 self.remember_hidden(config, view, reach_m, &to_base);
             }
         }
         // Remember this scan's measured points (not what was added), map frame.
+        if config.evades() {
+            self.previous_depth.clear();
+            self.previous_depth.resize(OCCLUSION_BINS, f64::INFINITY);
+            for p in &self.candidates {
+                let (bin, range_m) = bearing_bin(p, view);
+                if let Some(d) = self.previous_depth.get_mut(bin) {
+                    *d = d.min(range_m);
+                }
+            }
+        }
         self.previous_high.clear();
         self.previous_high
             .extend(self.candidates.iter().map(to_map));
@@ -431,6 +471,16 @@ impl ScanMemory {
         self.grid.build(&self.previous_here, reach_m + max_step_m);
         let still = config.still_tolerance_m;
         let (still2, max2) = (still * still, max_step_m * max_step_m);
+        // The previous scan kept its points within `reach_m` of where the robot was: a point
+        // nearer that edge than the largest step may have its true previous point beyond it,
+        // and its nearest kept one makes it look moved (as steadily as the robot drives).
+        let previous_from_base = self
+            .previous_at
+            .map(|before| before.pose.to_isometry2().inverse() * map_from_base);
+        let seen_around = |p: &Point2<f64>| {
+            previous_from_base
+                .is_some_and(|iso| (iso * p).coords.norm() + max_step_m <= reach_m)
+        };
         for p in &self.candidates {
             // Most points are still: look next to them first, then out to the largest step.
             if self.grid.any_in(
@@ -458,7 +508,7 @@ impl ScanMemory {
             }
             self.moved.extend([*p, q]);
             let velocity = (p - q) / dt_s;
-            if config.evades() {
+            if config.evades() && seen_around(p) {
                 self.moved_velocities.push((*p, velocity));
                 self.moved_from.push(q);
             }
@@ -514,6 +564,27 @@ impl ScanMemory {
         self.previous_moved.clear();
         self.previous_moved
             .extend(all.iter().map(|(p, v)| (map_from_base * p, rotation * v)));
+    }
+
+    /// Drops from `self.movers` those whose spot the previous scan did not see: a point of it
+    /// within a bearing bin lay nearer than the mover by more than [`OCCLUSION_MARGIN_M`].
+    fn drop_occluded(&mut self, map_from_base: &Isometry2<f64>, view: &LidarView) {
+        let Some(before) = self.previous_at else {
+            return;
+        };
+        if self.movers.is_empty() || self.previous_depth.len() != OCCLUSION_BINS {
+            return;
+        }
+        let previous_from_base = before.pose.to_isometry2().inverse() * map_from_base;
+        let depth = &self.previous_depth;
+        self.movers.retain(|(p, _)| {
+            let (bin, range_m) = bearing_bin(&(previous_from_base * p), view);
+            let nearest_m = [OCCLUSION_BINS - 1, 0, 1]
+                .iter()
+                .filter_map(|k| depth.get((bin + k) % OCCLUSION_BINS))
+                .fold(f64::INFINITY, |a, &b| a.min(b));
+            nearest_m >= range_m - OCCLUSION_MARGIN_M
+        });
     }
 
     /// Keeps the previous scan's low points and the remembered ones that are hidden below the
@@ -676,18 +747,35 @@ mod tests {
     /// The evasion's movers and the first pass's moved points after each of `scans`, seen half a
     /// second apart by the robot at the origin (map frame, at [`HIGH_M`]).
     fn movers_after(scans: &[Vec<Point2<f64>>]) -> Vec<(Vec<(Point2<f64>, Vector2<f64>)>, usize)> {
+        let still: Vec<_> = scans
+            .iter()
+            .map(|points| (Pose2::new(0.0, 0.0, 0.0), points.clone()))
+            .collect();
+        movers_seen(&still, 1.5)
+    }
+
+    /// [`movers_after`] for a robot at each scan's pose, which keeps the points within
+    /// `reach_m` of it, as the shield does.
+    fn movers_seen(
+        scans: &[(Pose2, Vec<Point2<f64>>)],
+        reach_m: f64,
+    ) -> Vec<(Vec<(Point2<f64>, Vector2<f64>)>, usize)> {
         let config = ShieldConfig {
             evade_horizon_s: 3.0,
             ..ShieldConfig::default()
         };
         let mut memory = ScanMemory::default();
-        let pose = Pose2::new(0.0, 0.0, 0.0);
         (1..)
             .zip(scans)
-            .map(|(step, points)| {
-                let mut all = points.clone();
+            .map(|(step, (pose, points))| {
+                let map_from_base = pose.to_isometry2();
+                let mut all: Vec<_> = points
+                    .iter()
+                    .map(|q| map_from_base.inverse_transform_point(q))
+                    .filter(|p| p.coords.norm() <= reach_m)
+                    .collect();
                 let heights = vec![HIGH_M; all.len()];
-                memory.update(&config, &info(step, pose), &view(), &mut all, &heights, 1.5);
+                memory.update(&config, &info(step, *pose), &view(), &mut all, &heights, reach_m);
                 (memory.movers().to_vec(), memory.moved.len() / 2)
             })
             .collect()
@@ -739,6 +827,42 @@ mod tests {
         // One that stops, or turns back, loses its track at once.
         let halted = movers_after(&[scans[0].clone(), scans[1].clone(), scans[2].clone(), scans[1].clone()]);
         assert!(!halted[2].0.is_empty() && halted[3].0.is_empty());
+    }
+
+    #[test]
+    fn a_still_wall_entering_the_memorys_reach_is_no_mover() {
+        // Driving along a wall, the shield keeps its points within reach: each scan's leading
+        // points have their true previous points beyond the previous scan's reach, and the
+        // nearest kept ones make them look moved, with the robot's speed, scan after scan.
+        let wall: Vec<_> = (-200..=200)
+            .map(|i| Point2::new(f64::from(i) * 0.01, 0.3))
+            .collect();
+        let scans: Vec<_> = (0..5)
+            .map(|k| (Pose2::new(0.06 * f64::from(k), 0.0, 0.0), wall.clone()))
+            .collect();
+        let after = movers_seen(&scans, 0.5);
+        assert!(after.iter().skip(1).all(|(_, moved)| *moved >= 3), "{after:?}");
+        assert!(after.iter().all(|(movers, _)| movers.is_empty()), "{after:?}");
+    }
+
+    #[test]
+    fn a_wall_uncovered_behind_a_nearer_face_is_no_mover() {
+        // A face at y = 0.2 ending at x = 0.1 hides a wall at y = 0.6 left of
+        // x = 0.3 - 2 x_robot: driving 4 cm a scan uncovers 8 cm of wall each time, whose
+        // points look moved along the wall from the shadow's previous edge, steadily.
+        let scans: Vec<_> = (0..5)
+            .map(|k| {
+                let x_robot = 0.04 * f64::from(k);
+                let near = (-100..=10).map(|i| Point2::new(f64::from(i) * 0.01, 0.2));
+                let wall = (-150..=150)
+                    .map(|i| Point2::new(f64::from(i) * 0.01, 0.6))
+                    .filter(|p| p.x > 0.3 - 2.0 * x_robot);
+                (Pose2::new(x_robot, 0.0, 0.0), near.chain(wall).collect())
+            })
+            .collect();
+        let after = movers_seen(&scans, 1.5);
+        assert!(after.iter().skip(1).all(|(_, moved)| *moved >= 3), "{after:?}");
+        assert!(after.iter().all(|(movers, _)| movers.is_empty()), "{after:?}");
     }
 
     #[test]
@@ -1027,6 +1151,13 @@ mod tests {
         let off = ShieldConfig::STILL_SCAN;
         assert!(!off.predicts_motion() && !off.remembers_blind_spot());
         assert_eq!(off.max_extrapolation_m(), 0.0);
+        // 0.3 m/s for a quarter second, or for the evasion's 3 s.
+        approx::assert_relative_eq!(ShieldConfig::default().max_extrapolation_m(), 0.075);
+        let evading = ShieldConfig {
+            evade_horizon_s: 3.0,
+            ..ShieldConfig::default()
+        };
+        approx::assert_relative_eq!(evading.max_extrapolation_m(), 0.9);
         let bad_toml = crate::TaskConfig::from_toml_str("[shield]\nlookahead_s = -2.0\n");
         assert!(bad_toml.is_err());
         let off = crate::TaskConfig::from_toml_str("[shield]\nlookahead_s = 0.0\n").unwrap();

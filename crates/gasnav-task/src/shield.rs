@@ -527,6 +527,14 @@ impl FootprintGuard {
         best.0
     }
 
+    /// The movers of the last observed scan and their velocities, m/s (`base_footprint` frame):
+    /// the points that moved since the previous scan, clustered and tracked, which
+    /// [`FootprintGuard::evade`] extrapolates; empty unless the shield evades.
+    #[must_use]
+    pub fn movers(&self) -> &[(Point2<f64>, nalgebra::Vector2<f64>)] {
+        self.memory.movers()
+    }
+
     /// When a mover (a point that moved since the previous scan, clustered and tracked, see
     /// [`FootprintGuard::evade`]), at its position now plus its velocity times `t`, first lies in the footprint grown by the safety margin while the robot drives
     /// `action` for `t`, s, for `t` within [`ShieldConfig::evade_horizon_s`]
