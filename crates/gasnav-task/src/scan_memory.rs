@@ -83,6 +83,12 @@ pub const MOVER_CLUSTER_SPEED_M_S: f64 = 0.05;
 /// (docs/decisions.md, session 22).
 pub const MOVER_TRACK_GATE_M: f64 = 0.05;
 
+/// Slowest a moved point counts as a mover for the shield's evasion, m/s: 1.5 times the 2 cm
+/// still tolerance per half-second scan. The false movers left after the other tests move
+/// barely beyond that tolerance (0.04–0.06 m/s); the robot (0.165 m/s) outruns a slower box,
+/// and S_d's drive at 0.05–0.15 m/s (docs/decisions.md, session 22).
+pub const MOVER_MIN_SPEED_M_S: f64 = 0.06;
+
 /// Bearing bins of the previous scan's depth profile ([`OCCLUSION_MARGIN_M`]): 1 deg each.
 const OCCLUSION_BINS: usize = 360;
 
@@ -478,8 +484,7 @@ impl ScanMemory {
             .previous_at
             .map(|before| before.pose.to_isometry2().inverse() * map_from_base);
         let seen_around = |p: &Point2<f64>| {
-            previous_from_base
-                .is_some_and(|iso| (iso * p).coords.norm() + max_step_m <= reach_m)
+            previous_from_base.is_some_and(|iso| (iso * p).coords.norm() + max_step_m <= reach_m)
         };
         for p in &self.candidates {
             // Most points are still: look next to them first, then out to the largest step.
@@ -528,10 +533,11 @@ impl ScanMemory {
     /// ([`MOVER_TRACK_GATE_M`], [`MOVER_CLUSTER_POINTS`]), and remembers every moved point for
     /// the next scan's tracking.
     fn track_movers(&mut self, map_from_base: &Isometry2<f64>) {
-        let (r2, dv2, g2) = (
+        let (r2, dv2, g2, min2) = (
             MOVER_CLUSTER_M * MOVER_CLUSTER_M,
             MOVER_CLUSTER_SPEED_M_S * MOVER_CLUSTER_SPEED_M_S,
             MOVER_TRACK_GATE_M * MOVER_TRACK_GATE_M,
+            MOVER_MIN_SPEED_M_S * MOVER_MIN_SPEED_M_S,
         );
         let rotation = map_from_base.rotation;
         self.previous_here_moved.clear();
@@ -558,7 +564,9 @@ impl ScanMemory {
         self.movers.extend(
             all.iter()
                 .zip(&self.moved_from)
-                .filter(|((p, v), from)| tracked(v, from) && clustered(p, v))
+                .filter(|((p, v), from)| {
+                    v.norm_squared() >= min2 && tracked(v, from) && clustered(p, v)
+                })
                 .map(|(moved, _)| *moved),
         );
         self.previous_moved.clear();
@@ -775,7 +783,14 @@ mod tests {
                     .filter(|p| p.coords.norm() <= reach_m)
                     .collect();
                 let heights = vec![HIGH_M; all.len()];
-                memory.update(&config, &info(step, *pose), &view(), &mut all, &heights, reach_m);
+                memory.update(
+                    &config,
+                    &info(step, *pose),
+                    &view(),
+                    &mut all,
+                    &heights,
+                    reach_m,
+                );
                 (memory.movers().to_vec(), memory.moved.len() / 2)
             })
             .collect()
@@ -794,8 +809,9 @@ mod tests {
         // The LiDAR's spots on a face shift as the robot drives past it: here by 2.2 cm along a
         // face sampled every 4.6 cm, beyond the 2 cm still tolerance, then back. The nearest
         // previous points make every spot look moved, coherently (the first pass extrapolates
-        // them), but each time the other way: no track. (Spots that drifted the same way scan
-        // after scan would be tracked: the tracker removes false motion that changes.)
+        // them), but each time the other way (no track), and at 0.044 m/s, below
+        // MOVER_MIN_SPEED_M_S. A face sampled coarsely enough to look faster has too few spots
+        // within MOVER_CLUSTER_M for a cluster.
         let scans: Vec<_> = [0.0, 0.022, 0.0, 0.022]
             .iter()
             .map(|dy| sparse_face(0.6, -0.5 + dy, 0.046))
@@ -825,7 +841,12 @@ mod tests {
             }
         }
         // One that stops, or turns back, loses its track at once.
-        let halted = movers_after(&[scans[0].clone(), scans[1].clone(), scans[2].clone(), scans[1].clone()]);
+        let halted = movers_after(&[
+            scans[0].clone(),
+            scans[1].clone(),
+            scans[2].clone(),
+            scans[1].clone(),
+        ]);
         assert!(!halted[2].0.is_empty() && halted[3].0.is_empty());
     }
 
@@ -841,8 +862,14 @@ mod tests {
             .map(|k| (Pose2::new(0.06 * f64::from(k), 0.0, 0.0), wall.clone()))
             .collect();
         let after = movers_seen(&scans, 0.5);
-        assert!(after.iter().skip(1).all(|(_, moved)| *moved >= 3), "{after:?}");
-        assert!(after.iter().all(|(movers, _)| movers.is_empty()), "{after:?}");
+        assert!(
+            after.iter().skip(1).all(|(_, moved)| *moved >= 3),
+            "{after:?}"
+        );
+        assert!(
+            after.iter().all(|(movers, _)| movers.is_empty()),
+            "{after:?}"
+        );
     }
 
     #[test]
@@ -861,8 +888,14 @@ mod tests {
             })
             .collect();
         let after = movers_seen(&scans, 1.5);
-        assert!(after.iter().skip(1).all(|(_, moved)| *moved >= 3), "{after:?}");
-        assert!(after.iter().all(|(movers, _)| movers.is_empty()), "{after:?}");
+        assert!(
+            after.iter().skip(1).all(|(_, moved)| *moved >= 3),
+            "{after:?}"
+        );
+        assert!(
+            after.iter().all(|(movers, _)| movers.is_empty()),
+            "{after:?}"
+        );
     }
 
     #[test]
