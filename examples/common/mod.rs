@@ -317,9 +317,9 @@ pub(crate) struct ShieldArgs {
     /// = the session-3 shield).
     #[arg(long)]
     shield_fallback_margin_m: Option<f64>,
-    /// How far ahead the safety shield checks moved obstacles against the robot in time, s:
-    /// an action one is predicted to strike is replaced by the one it strikes latest (0 = no
-    /// evasion, the shield before session 20).
+    /// How far ahead the safety shield checks moving obstacles against the robot in time, s:
+    /// an action one is predicted to strike is replaced by the one it strikes latest (default
+    /// 3; 0 = no evasion, the shield before session 22).
     #[arg(long)]
     shield_evade_horizon_s: Option<f64>,
     /// Stay parked when no action passes the swept-footprint check, instead of turning out of

@@ -546,6 +546,7 @@ fn shield_replay_probe(name: &str, config: &TaskConfig, report: &impl Fn(&str, &
             "motion prediction only",
             ShieldConfig {
                 blind_memory_s: 0.0,
+                evade_horizon_s: 0.0,
                 ..ShieldConfig::default()
             },
         ),
@@ -556,13 +557,16 @@ fn shield_replay_probe(name: &str, config: &TaskConfig, report: &impl Fn(&str, &
                 ..ShieldConfig::default()
             },
         ),
-        ("scan memory (default)", ShieldConfig::default()),
         (
-            "scan memory and evasion (3 s)",
+            "scan memory without evasion",
             ShieldConfig {
-                evade_horizon_s: 3.0,
+                evade_horizon_s: 0.0,
                 ..ShieldConfig::default()
             },
+        ),
+        (
+            "scan memory and evasion (3 s; default)",
+            ShieldConfig::default(),
         ),
     ] {
         let guard = FootprintGuard::new(&config.vfh)

@@ -21,11 +21,21 @@
 //! [`PREDICTION_SPACING_M`].
 //!
 //! **Movers.** The shield's evasion in time ([`ShieldConfig::evade_horizon_s`]) extrapolates
-//! fewer points, and much farther: the moved points that lie in a coherent cluster
-//! ([`MOVER_CLUSTER_POINTS`]) and are *tracked* ([`MOVER_TRACK_GATE_M`]), that is, whose
-//! previous point moved in the scan before with a like velocity. A still face that the LiDAR
-//! samples at other spots as the robot drives past it looks moved, coherently, by a fraction of
-//! its sample spacing that changes from scan to scan; a box that drives keeps its velocity.
+//! fewer points, and much farther (up to 3 s), so it takes only the moved points that pass
+//! five tests against the ways a still scene looks moved:
+//!
+//! - *clustered* ([`MOVER_CLUSTER_POINTS`]): a moving box shows many points with one velocity;
+//! - *tracked* ([`MOVER_TRACK_GATE_M`]): its previous point moved in the scan before with a
+//!   like velocity. A still face that the LiDAR samples at other spots as the robot drives past
+//!   it looks moved by a fraction of its sample spacing that changes from scan to scan;
+//! - *fast enough* ([`MOVER_MIN_SPEED_M_S`]): false motion barely clears the still tolerance;
+//! - *fully looked up*: the previous scan kept every point within the largest step of it (a
+//!   still point entering the memory's reach has its true previous point beyond it). The
+//!   memory keeps points out to `max_speed_m_s` x `evade_horizon_s` beyond the check's reach
+//!   ([`ShieldConfig::max_extrapolation_m`]), so a mover is tracked from as far as it could come
+//!   from to strike within the horizon;
+//! - *seen before* ([`OCCLUSION_MARGIN_M`]): the previous scan saw its spot rather than a
+//!   nearer surface in front of it (a face the robot's motion uncovers looks moved along itself).
 //!
 //! **Blind spot.** The VLP-16's lowest beam (-15 deg) leaves the LiDAR 0.18 m above the floor,
 //! so it passes over a 10 cm box closer than about 0.3 m: the box vanishes from the scan as the
@@ -133,8 +143,11 @@ pub struct ShieldConfig {
     /// check picks, `Stop` included, would be struck by a moved point within this time, the
     /// shield takes the action struck latest among those whose next control step is clear of
     /// the still points ([`FootprintGuard::first_safe`](crate::FootprintGuard::first_safe)): a
-    /// mover does not yield, so a robot parked in its way is hit. 0 in the default: 3 s lifts
-    /// S_d by about 7 points but costs the static rooms up to 2.6 (docs/decisions.md).
+    /// mover does not yield, so a robot parked in its way is hit. The movers are the moved
+    /// points that are clustered, tracked, fast enough, fully looked up and seen before (see
+    /// the module docs); the memory keeps points out to `max_speed_m_s` times this beyond the
+    /// check's reach. [`SHIELD_EVADE_HORIZON_S`] in the default (0 until session 22;
+    /// docs/decisions.md).
     pub evade_horizon_s: f64,
 }
 
@@ -208,15 +221,22 @@ impl ShieldConfig {
 /// [`ShieldConfig::lookahead_s`]'s default, s.
 pub const SHIELD_LOOKAHEAD_S: f64 = 0.25;
 
+/// [`ShieldConfig::evade_horizon_s`]'s default, s: behind the shield it lifts S_d by 11.6–16.6
+/// points on the test seeds and changes at most 2 of 500 episodes in a static row
+/// (docs/decisions.md, session 22).
+pub const SHIELD_EVADE_HORIZON_S: f64 = 3.0;
+
 impl Default for ShieldConfig {
     /// A quarter second ahead (half a control period; 0.5 s until session 15, which cost S_d
     /// successes on held-out episodes, docs/decisions.md), still within 2 cm, obstacles up to
-    /// 0.3 m/s (S_d's movers drive at 0.05–0.15 m/s); blind-spot points remembered for 10 s.
+    /// 0.3 m/s (S_d's movers drive at 0.05–0.15 m/s); blind-spot points remembered for 10 s;
+    /// movers evaded 3 s ahead.
     fn default() -> Self {
         Self {
             lookahead_s: SHIELD_LOOKAHEAD_S,
             blind_memory_s: 10.0,
             fallback_margin_m: 0.005,
+            evade_horizon_s: SHIELD_EVADE_HORIZON_S,
             ..Self::STILL_SCAN
         }
     }
@@ -752,9 +772,12 @@ mod tests {
         assert!(added(&mut memory, &info(2, pose), &face(0.44), LOW_M).is_empty());
     }
 
+    /// A mover's position and velocity.
+    type Mover = (Point2<f64>, Vector2<f64>);
+
     /// The evasion's movers and the first pass's moved points after each of `scans`, seen half a
     /// second apart by the robot at the origin (map frame, at [`HIGH_M`]).
-    fn movers_after(scans: &[Vec<Point2<f64>>]) -> Vec<(Vec<(Point2<f64>, Vector2<f64>)>, usize)> {
+    fn movers_after(scans: &[Vec<Point2<f64>>]) -> Vec<(Vec<Mover>, usize)> {
         let still: Vec<_> = scans
             .iter()
             .map(|points| (Pose2::new(0.0, 0.0, 0.0), points.clone()))
@@ -764,10 +787,7 @@ mod tests {
 
     /// [`movers_after`] for a robot at each scan's pose, which keeps the points within
     /// `reach_m` of it, as the shield does.
-    fn movers_seen(
-        scans: &[(Pose2, Vec<Point2<f64>>)],
-        reach_m: f64,
-    ) -> Vec<(Vec<(Point2<f64>, Vector2<f64>)>, usize)> {
+    fn movers_seen(scans: &[(Pose2, Vec<Point2<f64>>)], reach_m: f64) -> Vec<(Vec<Mover>, usize)> {
         let config = ShieldConfig {
             evade_horizon_s: 3.0,
             ..ShieldConfig::default()
@@ -1088,7 +1108,13 @@ mod tests {
         assert_eq!(guard.mover_contact_s(Action::Forward, &robot), None);
         assert_eq!(guard.first_safe(&[Action::Stop], &robot), Action::Forward);
         // Without evasion the same scans leave the parked robot where it is.
-        let mut plain = FootprintGuard::new(&vfh).unwrap();
+        let mut plain = FootprintGuard::new(&vfh)
+            .unwrap()
+            .with_shield(ShieldConfig {
+                evade_horizon_s: 0.0,
+                ..ShieldConfig::default()
+            })
+            .unwrap();
         for (step, x) in [(1, -0.30), (2, -0.25), (3, -0.20)] {
             plain.observe(&input(&info(step, pose), &scan(x), &mount, &robot));
         }
@@ -1184,13 +1210,13 @@ mod tests {
         let off = ShieldConfig::STILL_SCAN;
         assert!(!off.predicts_motion() && !off.remembers_blind_spot());
         assert_eq!(off.max_extrapolation_m(), 0.0);
-        // 0.3 m/s for a quarter second, or for the evasion's 3 s.
-        approx::assert_relative_eq!(ShieldConfig::default().max_extrapolation_m(), 0.075);
-        let evading = ShieldConfig {
-            evade_horizon_s: 3.0,
+        // 0.3 m/s for the evasion's 3 s, or without it for a quarter second.
+        approx::assert_relative_eq!(ShieldConfig::default().max_extrapolation_m(), 0.9);
+        let not_evading = ShieldConfig {
+            evade_horizon_s: 0.0,
             ..ShieldConfig::default()
         };
-        approx::assert_relative_eq!(evading.max_extrapolation_m(), 0.9);
+        approx::assert_relative_eq!(not_evading.max_extrapolation_m(), 0.075);
         let bad_toml = crate::TaskConfig::from_toml_str("[shield]\nlookahead_s = -2.0\n");
         assert!(bad_toml.is_err());
         let off = crate::TaskConfig::from_toml_str("[shield]\nlookahead_s = 0.0\n").unwrap();
