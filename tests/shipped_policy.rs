@@ -9,7 +9,8 @@
 //! `policies/pooled-3m-shared-ensemble/`, `policies/pooled-3m-paper-schedule-ensemble/`,
 //! `policies/pooled-3m-utd2-ensemble/`, its actors behind the peak-goal expert in
 //! `policies/pooled-3m-utd2-peak-ensemble/`, three actors trained behind that expert in
-//! `policies/pooled-3m-peak-ensemble/` (what `search` runs) and `policies/raw-3m-ensemble/`,
+//! `policies/pooled-3m-peak-ensemble/`, those six together in
+//! `policies/pooled-3m-peak-six-ensemble/` (what `search` runs) and `policies/raw-3m-ensemble/`,
 //! load with the public API
 //! (gasnav-sac's `load_actor` through gasnav-task's `SacPolicy`), match their recorded tasks'
 //! frame shape, and drive a fixed easy episode (S_r 4x4/10; the policy's own expert, raw
@@ -223,6 +224,7 @@ fn the_shipped_peak_ensemble_runs_the_peak_expert_of_configs() {
     let peak = ExpertConfig::Gradient(GradientConfig::pooled_peak());
     assert_eq!(file, peak);
     assert_eq!(ensemble_expert("pooled-3m-utd2-peak-ensemble"), Some(peak));
+    assert_eq!(ensemble_expert("pooled-3m-peak-six-ensemble"), Some(peak));
     for name in [
         "pooled-3m-utd2-ensemble",
         "pooled-3m-peak-ensemble",
@@ -324,6 +326,18 @@ fn the_shipped_ensembles_vote_with_their_members_and_reach_the_source() {
         GuidanceMode::Expert,
     );
     check_ensemble(
+        "pooled-3m-peak-six-ensemble",
+        &[
+            "pooled-3m-peak-ensemble/97-peak-avg",
+            "pooled-3m-peak-ensemble/98-peak-avg",
+            "pooled-3m-peak-ensemble/99-peak-avg",
+            "pooled-3m-utd2-ensemble/85-utd2-avg",
+            "pooled-3m-utd2-ensemble/86-utd2-avg",
+            "pooled-3m-utd2-ensemble/87-utd2-avg",
+        ],
+        GuidanceMode::Expert,
+    );
+    check_ensemble(
         "raw-3m-ensemble",
         &[
             "raw-3m-ensemble/34-raw",
@@ -337,10 +351,19 @@ fn the_shipped_ensembles_vote_with_their_members_and_reach_the_source() {
 fn check_ensemble(name: &str, want: &[&str], mode: GuidanceMode) {
     let members = ensemble_members(name);
     assert_eq!(members, want, "{name}");
-    // The members read the same frame: their tasks' images and guidance agree.
+    // The members read the same frame: their tasks' images and guidance agree, but for the
+    // experts an ensemble's own expert replaces.
+    let deployed = ensemble_expert(name);
     let tasks: Vec<TaskConfig> = members
         .iter()
-        .map(|m| TaskConfig::from_toml_file(&policy_dir(m).join("task.toml")).unwrap())
+        .map(|m| {
+            let mut task = TaskConfig::from_toml_file(&policy_dir(m).join("task.toml")).unwrap();
+            if let Some(expert) = &deployed {
+                task.guidance.expert = *expert;
+                task.guidance.max_steps_per_goal = None;
+            }
+            task
+        })
         .collect();
     for task in &tasks[1..] {
         assert_eq!(task.image, tasks[0].image, "{name}");

@@ -8,8 +8,8 @@ use gasnav::record::{self, ConcentrationGrid, Event, EventKind, GasReadings, Ste
 use gasnav::sac::{ActionSelection, Environment, NetworkConfig, load_actor};
 use gasnav::sim::{Action, ObstacleShape, World};
 use gasnav::task::{
-    EpisodeOutcome, FootprintGuard, GasSearchEnv, GreedyPolicy, GuidanceMode, Policy, RandomPolicy,
-    SacPolicy, Shielded, TaskConfig, TraditionPolicy,
+    EpisodeOutcome, FootprintGuard, GasSearchEnv, GreedyPolicy, GuidanceMode, ImageConfig, Policy,
+    RandomPolicy, SacPolicy, Shielded, TaskConfig, TaskGuidanceConfig, TraditionPolicy,
 };
 use nalgebra::{Point2, Point3, Vector3};
 use std::path::{Path, PathBuf};
@@ -152,6 +152,8 @@ pub(crate) fn display_relative(path: &Path) -> String {
 }
 
 /// The shipped policies `search` prefers, best first (then [`shipped_policy`]):
+/// - `pooled-3m-peak-six-ensemble`: the actors of the next two voting together behind the
+///   peak-goal expert, chosen by the rule fixed before it ran (docs/training.md, "Session 22");
 /// - `pooled-3m-peak-ensemble`: three runs of the session-18 recipe with phase 2 behind the
 ///   peak-goal expert, which they also run with, chosen by the rule fixed before they ran
 ///   (docs/training.md, "Session 21");
@@ -168,7 +170,8 @@ pub(crate) fn display_relative(path: &Path) -> String {
 /// - `pooled-3m-wait-ensemble8`: eight runs of the recipe with separate encoders;
 /// - `pooled-3m-wait-ensemble4` and `pooled-3m-wait-ensemble`: its first four and three;
 /// - `pooled-3m-wait-avg` (its first member), `pooled-3m`, `pooled`.
-const SHIPPED_PREFERENCE: [&str; 11] = [
+const SHIPPED_PREFERENCE: [&str; 12] = [
+    "pooled-3m-peak-six-ensemble",
     "pooled-3m-peak-ensemble",
     "pooled-3m-utd2-peak-ensemble",
     "pooled-3m-utd2-ensemble",
@@ -215,17 +218,34 @@ pub(crate) fn method_config(
 /// that override the expert do so afterwards.
 ///
 /// For an ensemble the inputs are its first member's, and every member must have been trained
-/// on the same ones (the same `task.toml` images and guidance, or none).
+/// on the same ones (the same `task.toml` images and guidance, or none; with the ensemble's own
+/// `[expert]`, the members' experts may differ).
 pub(crate) fn with_policy_inputs(mut config: TaskConfig, dir: Option<&Path>) -> Result<TaskConfig> {
     let Some(dir) = dir else {
         return Ok(config);
     };
     let members = policy_members(dir)?;
+    let deployed = deployment_expert(dir)?;
     let inputs = members
         .iter()
         .map(|m| trained_inputs(m))
         .collect::<Result<Vec<_>>>()?;
-    if let Some((i, _)) = inputs.iter().enumerate().find(|(_, x)| **x != inputs[0]) {
+    // An ensemble that names its own expert replaces its members' experts (and their
+    // schedules), so only the rest of what they read must agree.
+    let read = |x: &Option<(ImageConfig, TaskGuidanceConfig)>| {
+        x.clone().map(|(image, mut guidance)| {
+            if let Some(expert) = &deployed {
+                guidance.expert = *expert;
+                guidance.max_steps_per_goal = None;
+            }
+            (image, guidance)
+        })
+    };
+    if let Some((i, _)) = inputs
+        .iter()
+        .enumerate()
+        .find(|(_, x)| read(x) != read(&inputs[0]))
+    {
         bail!(
             "ensemble {}: member {} was trained on other inputs than {} (task.toml `[image]` or \
              `[guidance]`); only actors that read the same frame can vote together",
@@ -242,7 +262,7 @@ pub(crate) fn with_policy_inputs(mut config: TaskConfig, dir: Option<&Path>) -> 
             config.guidance.max_steps_per_goal = guidance.max_steps_per_goal;
         }
     }
-    if let Some(expert) = deployment_expert(dir)?
+    if let Some(expert) = deployed
         && config.guidance.mode.uses_expert()
     {
         config.guidance.expert = expert;
@@ -253,9 +273,7 @@ pub(crate) fn with_policy_inputs(mut config: TaskConfig, dir: Option<&Path>) -> 
 
 /// The observation images and guidance of the task the actor in `dir` was trained on (its
 /// `task.toml`), if it has one.
-fn trained_inputs(
-    dir: &Path,
-) -> Result<Option<(gasnav::task::ImageConfig, gasnav::task::TaskGuidanceConfig)>> {
+fn trained_inputs(dir: &Path) -> Result<Option<(ImageConfig, TaskGuidanceConfig)>> {
     let path = dir.join("task.toml");
     if !path.is_file() {
         return Ok(None);
