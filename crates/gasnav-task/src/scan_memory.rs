@@ -320,11 +320,12 @@ pub(crate) struct ScanMemory {
     /// `base_footprint` frame): low points next to them belong to a mover and are not
     /// remembered.
     moved: Vec<Point2<f64>>,
-    /// The points that moved since the previous scan in a coherent cluster and are tracked
-    /// ([`MOVER_CLUSTER_POINTS`], [`MOVER_TRACK_GATE_M`]; current `base_footprint` frame) and
-    /// their velocities, m/s: what the shield's evasion extrapolates in time.
+    /// The movers (the moved points that pass the tests of the module docs; current
+    /// `base_footprint` frame) and their velocities, m/s: what the shield's evasion
+    /// extrapolates in time.
     movers: Vec<(Point2<f64>, Vector2<f64>)>,
-    /// Scratch: every moved point and its velocity.
+    /// Scratch: while the shield evades, every moved point with a complete lookup and its
+    /// velocity.
     moved_velocities: Vec<(Point2<f64>, Vector2<f64>)>,
     /// The previous scan's moved points and their velocities (map frame): the tracks the next
     /// scan's moved points continue. Only kept while the shield evades.
@@ -359,9 +360,9 @@ impl ScanMemory {
         self.predicted = 0;
     }
 
-    /// The points that moved since the previous scan in a coherent cluster and are tracked
-    /// ([`MOVER_CLUSTER_POINTS`], [`MOVER_TRACK_GATE_M`]) and their velocities (m/s), current
-    /// `base_footprint` frame, as of the last update; empty unless the shield evades.
+    /// The movers (the moved points that pass the tests of the module docs) and their
+    /// velocities (m/s), current `base_footprint` frame, as of the last update; empty unless
+    /// the shield evades.
     pub(crate) fn movers(&self) -> &[(Point2<f64>, Vector2<f64>)] {
         &self.movers
     }
@@ -549,9 +550,9 @@ impl ScanMemory {
         }
     }
 
-    /// Sets `self.movers` to the moved points that are both tracked and in a coherent cluster
-    /// ([`MOVER_TRACK_GATE_M`], [`MOVER_CLUSTER_POINTS`]), and remembers every moved point for
-    /// the next scan's tracking.
+    /// Sets `self.movers` to the moved points that are fast enough, tracked and in a coherent
+    /// cluster ([`MOVER_MIN_SPEED_M_S`], [`MOVER_TRACK_GATE_M`], [`MOVER_CLUSTER_POINTS`]), and
+    /// remembers every moved point for the next scan's tracking.
     fn track_movers(&mut self, map_from_base: &Isometry2<f64>) {
         let (r2, dv2, g2, min2) = (
             MOVER_CLUSTER_M * MOVER_CLUSTER_M,

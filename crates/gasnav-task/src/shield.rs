@@ -474,9 +474,10 @@ impl FootprintGuard {
         None
     }
 
-    /// `chosen`, unless a point that moved since the previous scan (in a coherent cluster,
-    /// [`MOVER_CLUSTER_POINTS`](crate::MOVER_CLUSTER_POINTS), and tracked from the scan before,
-    /// [`MOVER_TRACK_GATE_M`](crate::MOVER_TRACK_GATE_M)), extrapolated along its
+    /// `chosen`, unless a mover (a point that moved since the previous scan and passes the
+    /// tests of gasnav-task's `scan_memory.rs`: clustered, tracked from the scan before, fast
+    /// enough, fully looked up and seen before; [`MOVER_TRACK_GATE_M`](crate::MOVER_TRACK_GATE_M)
+    /// and its siblings), extrapolated along its
     /// velocity, is predicted to come within the safety margin of the robot's footprint within
     /// [`ShieldConfig::evade_horizon_s`] while the robot executes it (and goes on executing it
     /// past the control period). Then the action predicted to be struck latest (never, best),
@@ -528,15 +529,14 @@ impl FootprintGuard {
     }
 
     /// The movers of the last observed scan and their velocities, m/s (`base_footprint` frame):
-    /// the points that moved since the previous scan, clustered and tracked, which
-    /// [`FootprintGuard::evade`] extrapolates; empty unless the shield evades.
+    /// what [`FootprintGuard::evade`] extrapolates; empty unless the shield evades.
     #[must_use]
     pub fn movers(&self) -> &[(Point2<f64>, nalgebra::Vector2<f64>)] {
         self.memory.movers()
     }
 
-    /// When a mover (a point that moved since the previous scan, clustered and tracked, see
-    /// [`FootprintGuard::evade`]), at its position now plus its velocity times `t`, first lies in the footprint grown by the safety margin while the robot drives
+    /// When a mover ([`FootprintGuard::movers`]), at its position now plus its velocity times
+    /// `t`, first lies in the footprint grown by the safety margin while the robot drives
     /// `action` for `t`, s, for `t` within [`ShieldConfig::evade_horizon_s`]
     /// (12 times a second, both ends included); `None` when it never does.
     #[must_use]
