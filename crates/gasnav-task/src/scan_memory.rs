@@ -817,6 +817,18 @@ mod tests {
             .collect()
     }
 
+    /// After every scan but the first the first pass saw moved points, and the evasion no mover.
+    fn assert_moved_but_no_movers(after: &[(Vec<Mover>, usize)]) {
+        assert!(
+            after.iter().skip(1).all(|(_, moved)| *moved >= 3),
+            "{after:?}"
+        );
+        assert!(
+            after.iter().all(|(movers, _)| movers.is_empty()),
+            "{after:?}"
+        );
+    }
+
     /// A face across the x axis at `x`, sampled every `spacing_m` from `y0` to past 0.5 m.
     fn sparse_face(x: f64, y0: f64, spacing_m: f64) -> Vec<Point2<f64>> {
         (0..)
@@ -883,14 +895,7 @@ mod tests {
             .map(|k| (Pose2::new(0.06 * f64::from(k), 0.0, 0.0), wall.clone()))
             .collect();
         let after = movers_seen(&scans, 0.5);
-        assert!(
-            after.iter().skip(1).all(|(_, moved)| *moved >= 3),
-            "{after:?}"
-        );
-        assert!(
-            after.iter().all(|(movers, _)| movers.is_empty()),
-            "{after:?}"
-        );
+        assert_moved_but_no_movers(&after);
     }
 
     #[test]
@@ -909,14 +914,7 @@ mod tests {
             })
             .collect();
         let after = movers_seen(&scans, 1.5);
-        assert!(
-            after.iter().skip(1).all(|(_, moved)| *moved >= 3),
-            "{after:?}"
-        );
-        assert!(
-            after.iter().all(|(movers, _)| movers.is_empty()),
-            "{after:?}"
-        );
+        assert_moved_but_no_movers(&after);
     }
 
     #[test]
