@@ -75,11 +75,16 @@ pub(crate) struct PointGrid {
     starts: Vec<usize>,
     cursor: Vec<usize>,
     points: Vec<Point2<f64>>,
+    /// Scratch: each input point's cell, from the counting pass to the placing one.
+    cell_index: Vec<usize>,
 }
 
 impl PointGrid {
     fn cell_of(&self, v: f64) -> usize {
-        let c = ((v - self.origin_m) / GRID_CELL_M).floor();
+        // For a positive `c` the cast truncates to its floor; everything else (NaN included)
+        // is cell 0. No `floor` call: without SSE4.1 it is a libm call, and this runs for every
+        // point of every grid (docs/benchmarks.md).
+        let c = (v - self.origin_m) / GRID_CELL_M;
         if c > 0.0 {
             (c as usize).min(self.cells - 1)
         } else {
@@ -93,25 +98,29 @@ impl PointGrid {
         let n = self.cells * self.cells;
         self.starts.clear();
         self.starts.resize(n + 1, 0);
-        for p in points {
-            let c = self.cell_of(p.y) * self.cells + self.cell_of(p.x);
+        let mut cell_index = std::mem::take(&mut self.cell_index);
+        cell_index.clear();
+        cell_index.extend(
+            points
+                .iter()
+                .map(|p| self.cell_of(p.y) * self.cells + self.cell_of(p.x)),
+        );
+        for &c in &cell_index {
             if let Some(count) = self.starts.get_mut(c + 1) {
                 *count += 1;
             }
         }
-        for c in 0..n {
-            let before = self.starts.get(c).copied().unwrap_or(0);
-            if let Some(next) = self.starts.get_mut(c + 1) {
-                *next += before;
-            }
+        let mut total = 0;
+        for start in &mut self.starts {
+            total += *start;
+            *start = total;
         }
         self.cursor.clear();
         self.cursor
             .extend_from_slice(self.starts.get(..n).unwrap_or(&[]));
         self.points.clear();
         self.points.resize(points.len(), Point2::origin());
-        for p in points {
-            let c = self.cell_of(p.y) * self.cells + self.cell_of(p.x);
+        for (p, &c) in points.iter().zip(&cell_index) {
             if let Some(at) = self.cursor.get_mut(c) {
                 if let Some(slot) = self.points.get_mut(*at) {
                     *slot = *p;
@@ -119,6 +128,7 @@ impl PointGrid {
                 *at += 1;
             }
         }
+        self.cell_index = cell_index;
     }
 
     /// `true` when `hit` holds for a point in a cell overlapping `[x0, x1] x [y0, y1]` (the
