@@ -884,6 +884,17 @@ mod tests {
     }
 
     #[test]
+    fn a_face_slower_than_the_minimum_speed_is_no_mover() {
+        // 2.5 cm a scan (0.05 m/s), beyond the 2 cm still tolerance: the first pass sees it
+        // move, tracked and clustered, but the robot outruns it.
+        let scans: Vec<_> = [0.6, 0.575, 0.55, 0.525]
+            .iter()
+            .map(|&x| sparse_face(x, -0.5, 0.01))
+            .collect();
+        assert_moved_but_no_movers(&movers_after(&scans));
+    }
+
+    #[test]
     fn a_still_wall_entering_the_memorys_reach_is_no_mover() {
         // Driving along a wall, the shield keeps its points within reach: each scan's leading
         // points have their true previous points beyond the previous scan's reach, and the
