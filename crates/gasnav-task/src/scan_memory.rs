@@ -817,6 +817,11 @@ mod tests {
             .collect()
     }
 
+    /// A finely sampled face across the x axis, at each of `xs` in turn (one scan each).
+    fn closing_face(xs: &[f64]) -> Vec<Vec<Point2<f64>>> {
+        xs.iter().map(|&x| sparse_face(x, -0.5, 0.01)).collect()
+    }
+
     /// After every scan but the first the first pass saw moved points, and the evasion no mover.
     fn assert_moved_but_no_movers(after: &[(Vec<Mover>, usize)]) {
         assert!(
@@ -859,10 +864,7 @@ mod tests {
     #[test]
     fn a_mover_is_evaded_once_tracked_over_two_scans() {
         // A face closing at 0.1 m/s, finely sampled: its first move is not yet a mover.
-        let scans: Vec<_> = [0.6, 0.55, 0.5, 0.45]
-            .iter()
-            .map(|&x| sparse_face(x, -0.5, 0.01))
-            .collect();
+        let scans = closing_face(&[0.6, 0.55, 0.5, 0.45]);
         let after = movers_after(&scans);
         assert!(after[1].0.is_empty() && after[1].1 > 90);
         for (movers, moved) in &after[2..] {
@@ -887,11 +889,7 @@ mod tests {
     fn a_face_slower_than_the_minimum_speed_is_no_mover() {
         // 2.5 cm a scan (0.05 m/s), beyond the 2 cm still tolerance: the first pass sees it
         // move, tracked and clustered, but the robot outruns it.
-        let scans: Vec<_> = [0.6, 0.575, 0.55, 0.525]
-            .iter()
-            .map(|&x| sparse_face(x, -0.5, 0.01))
-            .collect();
-        assert_moved_but_no_movers(&movers_after(&scans));
+        assert_moved_but_no_movers(&movers_after(&closing_face(&[0.6, 0.575, 0.55, 0.525])));
     }
 
     #[test]
