@@ -241,11 +241,8 @@ pub(crate) fn with_policy_inputs(mut config: TaskConfig, dir: Option<&Path>) -> 
             (image, guidance)
         })
     };
-    if let Some((i, _)) = inputs
-        .iter()
-        .enumerate()
-        .find(|(_, x)| read(x) != read(&inputs[0]))
-    {
+    let first = read(&inputs[0]);
+    if let Some((i, _)) = inputs.iter().enumerate().find(|(_, x)| read(x) != first) {
         bail!(
             "ensemble {}: member {} was trained on other inputs than {} (task.toml `[image]` or \
              `[guidance]`); only actors that read the same frame can vote together",

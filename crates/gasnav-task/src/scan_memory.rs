@@ -294,6 +294,16 @@ fn bearing_bin(p: &Point2<f64>, view: &LidarView) -> (usize, f64) {
     (bin, dx.hypot(dy))
 }
 
+/// A point that moved since the previous scan (current `base_footprint` frame).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Moved {
+    at: Point2<f64>,
+    /// m/s.
+    velocity: Vector2<f64>,
+    /// Its nearest point of the previous scan.
+    from: Point2<f64>,
+}
+
 /// The merge cell of `p`.
 fn merge_cell(p: &Point2<f64>) -> (i64, i64) {
     (
@@ -324,14 +334,11 @@ pub(crate) struct ScanMemory {
     /// `base_footprint` frame) and their velocities, m/s: what the shield's evasion
     /// extrapolates in time.
     movers: Vec<(Point2<f64>, Vector2<f64>)>,
-    /// Scratch: while the shield evades, every moved point with a complete lookup and its
-    /// velocity.
-    moved_velocities: Vec<(Point2<f64>, Vector2<f64>)>,
+    /// Scratch: while the shield evades, every moved point with a complete lookup.
+    moved_points: Vec<Moved>,
     /// The previous scan's moved points and their velocities (map frame): the tracks the next
     /// scan's moved points continue. Only kept while the shield evades.
     previous_moved: Vec<(Point2<f64>, Vector2<f64>)>,
-    /// Scratch: each moved point's previous point.
-    moved_from: Vec<Point2<f64>>,
     /// The previous scan's nearest point at or above the LiDAR per bearing bin, seen from where
     /// the LiDAR was ([`OCCLUSION_BINS`]), m. Only kept while the shield evades.
     previous_depth: Vec<f64>,
@@ -434,12 +441,14 @@ impl ScanMemory {
             );
             self.candidates.dedup_by_key(|p| merge_cell(p));
         }
-        if let Some(dt_s) = dt_s {
+        if let (Some(dt_s), Some(before)) = (dt_s, self.previous_at) {
+            let previous_from_base = before.pose.to_isometry2().inverse() * map_from_base;
             if config.predicts_motion() {
-                self.predict_motion(config, dt_s, reach_m, &map_from_base);
+                self.predict_motion(config, dt_s, reach_m, &map_from_base, &previous_from_base);
             }
             if config.evades() {
-                self.drop_occluded(&map_from_base, view);
+                self.track_movers(&map_from_base);
+                self.drop_occluded(&previous_from_base, view);
             }
             self.predicted = self.added.len();
             if config.remembers_blind_spot() {
@@ -487,10 +496,10 @@ impl ScanMemory {
         dt_s: f64,
         reach_m: f64,
         map_from_base: &Isometry2<f64>,
+        previous_from_base: &Isometry2<f64>,
     ) {
         let to_base = |q: &Point2<f64>| map_from_base.inverse_transform_point(q);
-        self.moved_velocities.clear();
-        self.moved_from.clear();
+        self.moved_points.clear();
         let max_step_m = config.max_speed_m_s * dt_s;
         self.previous_here.clear();
         self.previous_here
@@ -501,12 +510,8 @@ impl ScanMemory {
         // The previous scan kept its points within `reach_m` of where the robot was: a point
         // nearer that edge than the largest step may have its true previous point beyond it,
         // and its nearest kept one makes it look moved (as steadily as the robot drives).
-        let previous_from_base = self
-            .previous_at
-            .map(|before| before.pose.to_isometry2().inverse() * map_from_base);
-        let seen_around = |p: &Point2<f64>| {
-            previous_from_base.is_some_and(|iso| (iso * p).coords.norm() + max_step_m <= reach_m)
-        };
+        let seen_around =
+            |p: &Point2<f64>| (previous_from_base * p).coords.norm() + max_step_m <= reach_m;
         for p in &self.candidates {
             // Most points are still: look next to them first, then out to the largest step.
             if self.grid.any_in(
@@ -535,8 +540,11 @@ impl ScanMemory {
             self.moved.extend([*p, q]);
             let velocity = (p - q) / dt_s;
             if config.evades() && seen_around(p) {
-                self.moved_velocities.push((*p, velocity));
-                self.moved_from.push(q);
+                self.moved_points.push(Moved {
+                    at: *p,
+                    velocity,
+                    from: q,
+                });
             }
             let ahead_m = velocity.norm() * config.lookahead_s;
             let n = (ahead_m / PREDICTION_SPACING_M).ceil() as usize;
@@ -544,9 +552,6 @@ impl ScanMemory {
                 let t = config.lookahead_s * k as f64 / n as f64;
                 self.added.push(p + velocity * t);
             }
-        }
-        if config.evades() {
-            self.track_movers(map_from_base);
         }
     }
 
@@ -569,42 +574,41 @@ impl ScanMemory {
                     rotation.inverse_transform_vector(w),
                 )
             }));
-        let (all, before) = (&self.moved_velocities, &self.previous_here_moved);
+        let (all, before) = (&self.moved_points, &self.previous_here_moved);
         let tracked = |v: &Vector2<f64>, from: &Point2<f64>| {
             before
                 .iter()
                 .any(|(r, w)| (r - from).norm_squared() <= g2 && (v - w).norm_squared() <= dv2)
         };
-        let clustered = |p: &Point2<f64>, v: &Vector2<f64>| {
+        let clustered = |m: &Moved| {
             all.iter()
-                .filter(|(q, w)| (p - q).norm_squared() <= r2 && (v - w).norm_squared() <= dv2)
+                .filter(|o| {
+                    (m.at - o.at).norm_squared() <= r2
+                        && (m.velocity - o.velocity).norm_squared() <= dv2
+                })
                 .take(MOVER_CLUSTER_POINTS)
                 .count()
                 >= MOVER_CLUSTER_POINTS
         };
         self.movers.extend(
             all.iter()
-                .zip(&self.moved_from)
-                .filter(|((p, v), from)| {
-                    v.norm_squared() >= min2 && tracked(v, from) && clustered(p, v)
+                .filter(|m| {
+                    m.velocity.norm_squared() >= min2
+                        && tracked(&m.velocity, &m.from)
+                        && clustered(m)
                 })
-                .map(|(moved, _)| *moved),
+                .map(|m| (m.at, m.velocity)),
         );
         self.previous_moved.clear();
-        self.previous_moved
-            .extend(all.iter().map(|(p, v)| (map_from_base * p, rotation * v)));
+        self.previous_moved.extend(
+            all.iter()
+                .map(|m| (map_from_base * m.at, rotation * m.velocity)),
+        );
     }
 
     /// Drops from `self.movers` those whose spot the previous scan did not see: a point of it
     /// within a bearing bin lay nearer than the mover by more than [`OCCLUSION_MARGIN_M`].
-    fn drop_occluded(&mut self, map_from_base: &Isometry2<f64>, view: &LidarView) {
-        let Some(before) = self.previous_at else {
-            return;
-        };
-        if self.movers.is_empty() || self.previous_depth.len() != OCCLUSION_BINS {
-            return;
-        }
-        let previous_from_base = before.pose.to_isometry2().inverse() * map_from_base;
+    fn drop_occluded(&mut self, previous_from_base: &Isometry2<f64>, view: &LidarView) {
         let depth = &self.previous_depth;
         self.movers.retain(|(p, _)| {
             let (bin, range_m) = bearing_bin(&(previous_from_base * p), view);
