@@ -816,22 +816,27 @@ impl Environment for CurriculumEnv {
 
     fn step(&mut self, action: usize) -> Result<StepOutcome, TaskError> {
         let env = &self.envs[self.active];
+        // The executed action by value: the shield may back away (`Action::Reverse`), which has
+        // no agent index.
         let (executed, charge) = match (&mut self.shield, Action::from_index(action)) {
             (Some(shield), Some(wanted)) => {
                 let safe = shield
                     .guard
                     .safe_action(&PolicyInput::from_env(env)?, wanted);
                 (
-                    safe.index(),
+                    Some(safe),
                     if safe == wanted { 0.0 } else { shield.penalty },
                 )
             }
-            _ => (action, 0.0),
+            _ => (None, 0.0),
         };
         if charge > 0.0 {
             self.interventions += 1;
         }
-        let mut out = self.active_env().step(executed)?;
+        let mut out = match executed {
+            Some(safe) => self.active_env().step_action(safe)?,
+            None => self.active_env().step(action)?,
+        };
         out.reward -= charge;
         if out.done() {
             let outcome = self.envs[self.active].info().outcome;

@@ -1,4 +1,5 @@
-//! The four discrete actions of the paper (Sec. III, "Action Space") and wheel speeds.
+//! The four discrete actions of the paper (Sec. III, "Action Space"), one more that only a
+//! safety layer executes ([`Action::Reverse`]), and wheel speeds.
 //!
 //! Each action is a pair of wheel angular speeds (left, right) in rad/s. The paper pairs
 //! (2.5, 0) with "turn left", which turns a differential drive to the right; gasnav names the
@@ -26,7 +27,7 @@ impl WheelSpeeds {
     }
 }
 
-/// One of the paper's four discrete actions a_f, a_l, a_r, a_s.
+/// One of the paper's four discrete actions a_f, a_l, a_r, a_s, or [`Action::Reverse`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Action {
     /// a_f: both wheels at 5 rad/s.
@@ -37,6 +38,11 @@ pub enum Action {
     TurnRight,
     /// a_s: both wheels stopped.
     Stop,
+    /// Not one of the paper's actions: both wheels at -5 rad/s (`Forward` backwards). No policy
+    /// outputs it ([`Action::ALL`] and [`Action::COUNT`] are the paper's four, and
+    /// [`Action::from_index`] never returns it); gasnav-task's safety shield may execute it to
+    /// back away from a moving obstacle (its `ShieldConfig::evade_reverse`).
+    Reverse,
 }
 
 impl Action {
@@ -51,7 +57,8 @@ impl Action {
     /// Number of actions.
     pub const COUNT: usize = 4;
 
-    /// Index of the action in [`Action::ALL`].
+    /// Index of the action in [`Action::ALL`]; [`Action::Reverse`], outside it, is
+    /// [`Action::COUNT`].
     #[must_use]
     pub const fn index(self) -> usize {
         match self {
@@ -59,6 +66,7 @@ impl Action {
             Action::TurnLeft => 1,
             Action::TurnRight => 2,
             Action::Stop => 3,
+            Action::Reverse => Action::COUNT,
         }
     }
 
@@ -74,7 +82,8 @@ impl Action {
         }
     }
 
-    /// The paper's wheel speeds (Sec. V-A) for this action.
+    /// The paper's wheel speeds (Sec. V-A) for this action; `Forward`'s negated for
+    /// [`Action::Reverse`].
     #[must_use]
     pub const fn wheel_speeds(self) -> WheelSpeeds {
         match self {
@@ -82,6 +91,7 @@ impl Action {
             Action::TurnLeft => WheelSpeeds::new(0.0, 2.5),
             Action::TurnRight => WheelSpeeds::new(2.5, 0.0),
             Action::Stop => WheelSpeeds::new(0.0, 0.0),
+            Action::Reverse => WheelSpeeds::new(-5.0, -5.0),
         }
     }
 }
@@ -97,6 +107,8 @@ mod tests {
             assert_eq!(Action::from_index(i), Some(*a));
         }
         assert_eq!(Action::from_index(4), None);
+        assert_eq!(Action::Reverse.index(), Action::COUNT);
+        assert_eq!(Action::from_index(Action::Reverse.index()), None);
     }
 
     #[test]
@@ -105,5 +117,6 @@ mod tests {
         assert_eq!(Action::TurnLeft.wheel_speeds(), WheelSpeeds::new(0.0, 2.5));
         assert_eq!(Action::TurnRight.wheel_speeds(), WheelSpeeds::new(2.5, 0.0));
         assert_eq!(Action::Stop.wheel_speeds(), WheelSpeeds::new(0.0, 0.0));
+        assert_eq!(Action::Reverse.wheel_speeds(), WheelSpeeds::new(-5.0, -5.0));
     }
 }

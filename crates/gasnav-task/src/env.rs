@@ -572,6 +572,21 @@ impl GasSearchEnv {
     }
 
     fn step_inner(&mut self, action_index: usize) -> Result<StepOutcome> {
+        let action = Action::from_index(action_index).ok_or(TaskError::InvalidAction {
+            action: action_index,
+            num_actions: Action::COUNT,
+        })?;
+        self.step_action(action)
+    }
+
+    /// Executes `action` for one control period: [`Environment::step`] by action
+    /// rather than by the agent's index, so it also takes [`Action::Reverse`], which no policy
+    /// outputs but the safety shield may execute.
+    ///
+    /// # Errors
+    /// [`TaskError::NotReset`] before the first reset, [`TaskError::EpisodeOver`] after the
+    /// episode ended, and the gas field's and reward's errors.
+    pub fn step_action(&mut self, action: Action) -> Result<StepOutcome> {
         let Some(episode) = self.episode.as_mut() else {
             return Err(TaskError::NotReset);
         };
@@ -580,10 +595,6 @@ impl GasSearchEnv {
                 steps: self.info.step,
             });
         }
-        let action = Action::from_index(action_index).ok_or(TaskError::InvalidAction {
-            action: action_index,
-            num_actions: Action::COUNT,
-        })?;
         let pose_before = episode.world.pose();
         let report = episode.world.step(action);
         if let Some(field) = episode.field.as_mut() {

@@ -68,7 +68,7 @@ pub fn run_episode(
     observe(env);
     loop {
         let action = policy.act(&PolicyInput::from_env(env)?)?;
-        let outcome = env.step(action.index())?;
+        let outcome = env.step_action(action)?;
         observe(env);
         if outcome.done() {
             break;

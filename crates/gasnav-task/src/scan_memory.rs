@@ -149,6 +149,10 @@ pub struct ShieldConfig {
     /// check's reach. [`SHIELD_EVADE_HORIZON_S`] in the default (0 until session 22;
     /// docs/decisions.md).
     pub evade_horizon_s: f64,
+    /// The evasion may also back away ([`Action::Reverse`](gasnav_sim::Action::Reverse), not one
+    /// of the paper's actions): it is tried after the four, so it is taken only when a mover
+    /// strikes it later than every one of them (off until session 23; docs/decisions.md).
+    pub evade_reverse: bool,
 }
 
 impl ShieldConfig {
@@ -160,6 +164,7 @@ impl ShieldConfig {
         blind_memory_s: 0.0,
         fallback_margin_m: 0.0,
         evade_horizon_s: 0.0,
+        evade_reverse: false,
     };
 
     /// `true` when moved points are extrapolated.
@@ -1141,15 +1146,16 @@ mod tests {
         assert_eq!(guard.first_safe(&[Action::Stop], &robot), Action::Stop);
     }
 
-    #[test]
-    fn a_box_closing_head_on_strikes_every_action_no_later_than_stop() {
-        // The robot cannot reverse, and a pivot about one wheel swings the other side forward:
-        // against a box closing head-on nothing is struck later than Stop, so Stop stays.
+    /// A guard evading 1 s ahead (backing away too with `reverse`) that has tracked a face
+    /// closing head-on at 0.1 m/s, now at x = 0.15 m, with the still points `behind` (LiDAR
+    /// frame) in every scan.
+    fn guard_facing_a_closing_box(reverse: bool, behind: &[Point3<f32>]) -> FootprintGuard {
         let robot = RobotModel::burger().unwrap();
         let mount = robot.lidar_mount;
         let pose = Pose2::new(0.0, 0.0, 0.0);
         let evading = ShieldConfig {
             evade_horizon_s: 1.0,
+            evade_reverse: reverse,
             ..ShieldConfig::default()
         };
         let mut guard = FootprintGuard::new(&VfhConfig::default())
@@ -1157,13 +1163,20 @@ mod tests {
             .with_shield(evading)
             .unwrap();
         for (step, x) in [(1, 0.25), (2, 0.20), (3, 0.15)] {
-            guard.observe(&input(
-                &info(step, pose),
-                &face_scan(x, &mount),
-                &mount,
-                &robot,
-            ));
+            let mut scan = face_scan(x, &mount);
+            scan.extend_from_slice(behind);
+            guard.observe(&input(&info(step, pose), &scan, &mount, &robot));
         }
+        guard
+    }
+
+    #[test]
+    fn a_box_closing_head_on_strikes_every_action_no_later_than_stop() {
+        // None of the paper's four backs away, and a pivot about one wheel swings the other
+        // side forward: against a box closing head-on nothing is struck later than Stop, so
+        // Stop stays.
+        let robot = RobotModel::burger().unwrap();
+        let mut guard = guard_facing_a_closing_box(false, &[]);
         // The grown front (x = 0.068 m) is reached after 0.82 s: the tenth twelfth.
         let stop = guard.mover_contact_s(Action::Stop, &robot).unwrap();
         assert!((stop - 10.0 / 12.0).abs() < 1e-9, "{stop}");
@@ -1174,6 +1187,25 @@ mod tests {
             );
         }
         assert_eq!(guard.first_safe(&[Action::Stop], &robot), Action::Stop);
+    }
+
+    #[test]
+    fn an_evading_guard_may_back_away_from_a_box_closing_head_on_unless_blocked_behind() {
+        let robot = RobotModel::burger().unwrap();
+        // Backing away at 0.165 m/s outruns the 0.1 m/s box.
+        let mut guard = guard_facing_a_closing_box(true, &[]);
+        assert_eq!(guard.mover_contact_s(Action::Reverse, &robot), None);
+        assert_eq!(guard.first_safe(&[Action::Stop], &robot), Action::Reverse);
+        // A still face 2 cm behind the footprint's back (x = -0.14 m here) blocks the control
+        // step back, so Stop stays.
+        let t = robot.lidar_mount.translation.vector;
+        let wall: Vec<Point3<f32>> = face(robot.footprint.min_x_m - 0.02)
+            .iter()
+            .map(|p| Point3::new((p.x - t.x) as f32, p.y as f32, (HIGH_M - t.z) as f32))
+            .collect();
+        let mut blocked = guard_facing_a_closing_box(true, &wall);
+        assert!(!blocked.is_step_clear(Action::Reverse, &robot));
+        assert_eq!(blocked.first_safe(&[Action::Stop], &robot), Action::Stop);
     }
 
     #[test]

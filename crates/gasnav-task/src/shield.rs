@@ -508,13 +508,16 @@ impl FootprintGuard {
             return chosen;
         }
         let start = Pose2::new(0.0, 0.0, 0.0);
-        let mut tried = [false; Action::COUNT];
+        // The paper's four, then `Reverse` (index `Action::COUNT`).
+        let mut tried = [false; Action::COUNT + 1];
         tried[chosen.index()] = true;
+        let reverse = self.shield.evade_reverse.then_some(Action::Reverse);
         let order = candidates
             .iter()
             .copied()
             .chain(MOVING)
-            .chain([Action::Stop]);
+            .chain([Action::Stop])
+            .chain(reverse);
         for a in order {
             if std::mem::replace(&mut tried[a.index()], true) {
                 continue;

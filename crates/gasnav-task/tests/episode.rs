@@ -137,6 +137,26 @@ fn driving_into_a_wall_collides_with_r_collision() {
     assert!(matches!(env.step(0), Err(TaskError::EpisodeOver { .. })));
 }
 
+#[test]
+fn reverse_is_executed_by_action_but_has_no_agent_index() {
+    let mut env = GasSearchEnv::new(empty_room_oracle()).unwrap();
+    env.reset_with_start(3, Pose2::new(0.0, 0.0, 0.0)).unwrap();
+    assert!(matches!(
+        env.step(Action::Reverse.index()),
+        Err(TaskError::InvalidAction {
+            action: 4,
+            num_actions: 4
+        })
+    ));
+    env.step_action(Action::Reverse).unwrap();
+    let info = env.info();
+    // Forward's 0.0825 m per step, backwards.
+    assert!((info.pose.x_m + 0.0825).abs() < 1e-6, "{:?}", info.pose);
+    assert!(info.pose.y_m.abs() < 1e-9 && info.pose.yaw_rad.abs() < 1e-9);
+    assert_eq!(info.action, Some(Action::Reverse));
+    assert_eq!(info.step, 1);
+}
+
 fn run_actions(seed: u64, config: &TaskConfig) -> (Vec<u64>, Vec<u32>, Vec<u32>) {
     let mut env = GasSearchEnv::new(config.clone()).unwrap();
     env.reset(seed).unwrap();
