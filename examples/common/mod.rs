@@ -337,10 +337,11 @@ pub(crate) struct ShieldArgs {
     /// 3; 0 = no evasion, the shield before session 22).
     #[arg(long)]
     shield_evade_horizon_s: Option<f64>,
-    /// Let the safety shield's evasion also back away from a moving obstacle (an action outside
-    /// the paper's four, taken only when a mover strikes it later than every one of them).
+    /// Do not let the safety shield's evasion back away from a moving obstacle (an action
+    /// outside the paper's four, taken only when a mover strikes it later than every one of
+    /// them; the shield before session 23).
     #[arg(long)]
-    shield_evade_reverse: bool,
+    no_shield_evade_reverse: bool,
     /// Stay parked when no action passes the swept-footprint check, instead of turning out of
     /// the pocket after 2 s by a turn whose next step alone is clear (the check before session
     /// 5; the shield and Tradition).
@@ -364,7 +365,7 @@ impl ShieldArgs {
         shield.evade_horizon_s = self
             .shield_evade_horizon_s
             .unwrap_or(shield.evade_horizon_s);
-        shield.evade_reverse |= self.shield_evade_reverse;
+        shield.evade_reverse &= !self.no_shield_evade_reverse;
         config.vfh.step_fallback &= !self.no_step_fallback;
         if self.no_escape_plan {
             config.vfh.escape_plan_steps = 0;

@@ -151,7 +151,9 @@ pub struct ShieldConfig {
     pub evade_horizon_s: f64,
     /// The evasion may also back away ([`Action::Reverse`](gasnav_sim::Action::Reverse), not one
     /// of the paper's actions): it is tried after the four, so it is taken only when a mover
-    /// strikes it later than every one of them (off until session 23; docs/decisions.md).
+    /// strikes it later than every one of them. On in the default since session 23, where
+    /// behind the shield it lifts S_d by 7.6–8.8 points on the test seeds and changes one of
+    /// 8,000 static episodes (docs/decisions.md).
     pub evade_reverse: bool,
 }
 
@@ -235,13 +237,14 @@ impl Default for ShieldConfig {
     /// A quarter second ahead (half a control period; 0.5 s until session 15, which cost S_d
     /// successes on held-out episodes, docs/decisions.md), still within 2 cm, obstacles up to
     /// 0.3 m/s (S_d's movers drive at 0.05–0.15 m/s); blind-spot points remembered for 10 s;
-    /// movers evaded 3 s ahead.
+    /// movers evaded 3 s ahead, backing away when that is struck latest.
     fn default() -> Self {
         Self {
             lookahead_s: SHIELD_LOOKAHEAD_S,
             blind_memory_s: 10.0,
             fallback_margin_m: 0.005,
             evade_horizon_s: SHIELD_EVADE_HORIZON_S,
+            evade_reverse: true,
             ..Self::STILL_SCAN
         }
     }

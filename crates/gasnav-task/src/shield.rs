@@ -19,7 +19,9 @@
 //! clear (the step fallback, [`FootprintGuard::first_safe`]), else `Stop`. `Stop` is tried
 //! only when the policy itself chose it. With [`ShieldConfig::evade_horizon_s`], an answer
 //! that a moving obstacle is predicted to strike (a parked robot in a mover's way, say) gives
-//! way to the action it strikes latest ([`FootprintGuard::evade`]). The shield's check
+//! way to the action it strikes latest ([`FootprintGuard::evade`]), backing away
+//! ([`Action::Reverse`], which no policy outputs) with [`ShieldConfig::evade_reverse`]. The
+//! shield's check
 //! also sees what its [`ShieldConfig`] remembers between scans (moving obstacles extrapolated,
 //! low ones below the lowest beam; `scan_memory.rs`); Tradition's sees the current scan
 //! ([`ShieldConfig::STILL_SCAN`]).
@@ -492,7 +494,7 @@ impl FootprintGuard {
     /// [`ShieldConfig::evade_horizon_s`] while the robot executes it (and goes on executing it
     /// past the control period). Then the action predicted to be struck latest (never, best),
     /// if later than `chosen`: tried in the order `chosen`, `candidates`, the moving actions,
-    /// `Stop`, each other than `chosen` only if its next control step keeps the footprint
+    /// `Stop`, then `Reverse` with [`ShieldConfig::evade_reverse`], each other than `chosen` only if its next control step keeps the footprint
     /// grown by [`STEP_FALLBACK_MARGIN_M`] clear of the still points (the near points without
     /// the predicted ones, which the time check replaces); ties go to the earlier. Without
     /// moved points, or without [`ShieldConfig::evades`], `chosen`.
