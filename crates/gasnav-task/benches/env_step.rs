@@ -565,7 +565,14 @@ fn shield_replay_probe(name: &str, config: &TaskConfig, report: &impl Fn(&str, &
             },
         ),
         (
-            "scan memory and evasion (3 s; default)",
+            "scan memory and evasion (3 s), no backing away",
+            ShieldConfig {
+                evade_reverse: false,
+                ..ShieldConfig::default()
+            },
+        ),
+        (
+            "scan memory and evasion (3 s, backing away; default)",
             ShieldConfig::default(),
         ),
     ] {
