@@ -1,7 +1,7 @@
 //! Whether a robot can leave a start pose with the paper's actions ([`EscapeCheck`]).
 //!
-//! The robot cannot reverse, and each turn pivots about a wheel, so its back sweeps a circle
-//! about twice its half-width: a start on a free cell of the generator's grid (inflated by the
+//! None of the paper's actions reverses, and each turn pivots the robot about a wheel, so its
+//! back sweeps a circle about twice its half-width: a start on a free cell of the generator's grid (inflated by the
 //! half-width, [`SceneConfig::robot_radius_m`](crate::SceneConfig::robot_radius_m)) can still be
 //! a pocket that no sequence of actions leaves. [`EscapeCheck::can_leave`] searches breadth
 //! first over whole control periods of `Forward`, `TurnLeft` and `TurnRight`, each checked for

@@ -6,9 +6,10 @@
 //! for a look-ahead and tested against the scan's points in the obstacle height band. Turning
 //! pivots about a wheel, so the back of the Burger's footprint sweeps up to ~0.28 m from the axle
 //! centre, which a circular-robot check would miss. `Forward` must also leave a way out: from
-//! where it ends one of the turns must sweep `escape_turn_s` without contact, since the robot
-//! cannot reverse. The Tradition baseline ([`TraditionPolicy`](crate::TraditionPolicy)) and the
-//! shield use the same check, with the swept-footprint fields of [`VfhConfig`].
+//! where it ends one of the turns must sweep `escape_turn_s` without contact, since none of the
+//! policies' actions reverses. The Tradition baseline
+//! ([`TraditionPolicy`](crate::TraditionPolicy)) and the shield use the same check, with the
+//! swept-footprint fields of [`VfhConfig`].
 //!
 //! [`Shielded`] is not part of the paper: the paper's integrated policy has no safety layer. It
 //! lets a learned policy be compared with and without one (docs/decisions.md): the shield takes
@@ -21,10 +22,9 @@
 //! that a moving obstacle is predicted to strike (a parked robot in a mover's way, say) gives
 //! way to the action it strikes latest ([`FootprintGuard::evade`]), backing away
 //! ([`Action::Reverse`], which no policy outputs) with [`ShieldConfig::evade_reverse`]. The
-//! shield's check
-//! also sees what its [`ShieldConfig`] remembers between scans (moving obstacles extrapolated,
-//! low ones below the lowest beam; `scan_memory.rs`); Tradition's sees the current scan
-//! ([`ShieldConfig::STILL_SCAN`]).
+//! shield's check also sees what its [`ShieldConfig`] remembers between scans (moving
+//! obstacles extrapolated, low ones below the lowest beam; `scan_memory.rs`); Tradition's sees
+//! the current scan ([`ShieldConfig::STILL_SCAN`]).
 
 use crate::error::Result;
 use crate::policy::{Policy, PolicyInput};
@@ -494,10 +494,11 @@ impl FootprintGuard {
     /// [`ShieldConfig::evade_horizon_s`] while the robot executes it (and goes on executing it
     /// past the control period). Then the action predicted to be struck latest (never, best),
     /// if later than `chosen`: tried in the order `chosen`, `candidates`, the moving actions,
-    /// `Stop`, then `Reverse` with [`ShieldConfig::evade_reverse`], each other than `chosen` only if its next control step keeps the footprint
-    /// grown by [`STEP_FALLBACK_MARGIN_M`] clear of the still points (the near points without
-    /// the predicted ones, which the time check replaces); ties go to the earlier. Without
-    /// moved points, or without [`ShieldConfig::evades`], `chosen`.
+    /// `Stop`, then `Reverse` with [`ShieldConfig::evade_reverse`], each other than `chosen`
+    /// only if its next control step keeps the footprint grown by [`STEP_FALLBACK_MARGIN_M`]
+    /// clear of the still points (the near points without the predicted ones, which the time
+    /// check replaces); ties go to the earlier. Without moved points, or without
+    /// [`ShieldConfig::evades`], `chosen`.
     #[must_use = "the action to execute"]
     pub fn evade(&self, chosen: Action, candidates: &[Action], robot: &RobotModel) -> Action {
         if !self.evading {
@@ -608,7 +609,7 @@ impl FootprintGuard {
     /// `true` when `action` keeps the footprint grown by `m` (m) clear of every near point of the
     /// last observed scan for its look-ahead. A turn must also stay clear for `escape_turn_s`
     /// more; `Forward` must leave one turn that can sweep `escape_turn_s` without contact from
-    /// where it ends (the robot cannot reverse, so it must not drive into a pocket).
+    /// where it ends (no policy action reverses, so it must not drive into a pocket).
     #[must_use]
     pub fn is_safe(&self, action: Action, robot: &RobotModel, m: f64) -> bool {
         self.is_safe_at(&Pose2::new(0.0, 0.0, 0.0), action, robot, m)
