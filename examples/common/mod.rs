@@ -152,6 +152,9 @@ pub(crate) fn display_relative(path: &Path) -> String {
 }
 
 /// The shipped policies `search` prefers, best first (then [`shipped_policy`]):
+/// - `pooled-3m-peak-nine-ensemble`: the next one's six actors and three more runs of the
+///   session-21 recipe, voting together behind the peak-goal expert, chosen by the rule fixed
+///   before they ran (docs/training.md, "Session 23");
 /// - `pooled-3m-peak-six-ensemble`: the actors of the next two voting together behind the
 ///   peak-goal expert, chosen by the rule fixed before it ran (docs/training.md, "Session 22");
 /// - `pooled-3m-peak-ensemble`: three runs of the session-18 recipe with phase 2 behind the
@@ -170,7 +173,8 @@ pub(crate) fn display_relative(path: &Path) -> String {
 /// - `pooled-3m-wait-ensemble8`: eight runs of the recipe with separate encoders;
 /// - `pooled-3m-wait-ensemble4` and `pooled-3m-wait-ensemble`: its first four and three;
 /// - `pooled-3m-wait-avg` (its first member), `pooled-3m`, `pooled`.
-const SHIPPED_PREFERENCE: [&str; 12] = [
+const SHIPPED_PREFERENCE: [&str; 13] = [
+    "pooled-3m-peak-nine-ensemble",
     "pooled-3m-peak-six-ensemble",
     "pooled-3m-peak-ensemble",
     "pooled-3m-utd2-peak-ensemble",
