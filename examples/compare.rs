@@ -3,7 +3,9 @@
 //! Reads `episodes.csv` files written by the `evaluate` example and prints, per preset, the mean
 //! difference A − B over seed indices with its standard error (gasnav-task's
 //! `paired_differences`). A side named several times is a group: per episode its outcome is the
-//! group's mean (e.g. the actors of two training runs).
+//! group's mean (e.g. the actors of two training runs). Per preset it also counts the episodes
+//! whose success changed and gives the one-sided sign test that A succeeds less often
+//! (`PairedRow::sign_test_p_below`), the second half of the shield rules since session 23.
 //!
 //! ```sh
 //! # the shipped Raw Data actor against the shipped integrated policy, both behind the shield:
@@ -71,8 +73,10 @@ fn main() -> Result<()> {
         bail!("the two sides share no episode (same presets, seed indices and episodes?)");
     }
     common::say!("A = {}\nB = {}\n", args.a.join(" + "), args.b.join(" + "));
-    common::say!("| Environment | Style | episodes | SNR A − B | CR A − B |");
-    common::say!("|---|---|---|---|---|");
+    common::say!(
+        "| Environment | Style | episodes | SNR A − B | CR A − B | successes gained / lost by A | sign test p (A below) |"
+    );
+    common::say!("|---|---|---|---|---|---|---|");
     for r in &rows {
         let (style, size) = Preset::by_name(&r.preset).map_or_else(
             |_| (r.preset.clone(), String::new()),
@@ -82,10 +86,13 @@ fn main() -> Result<()> {
             },
         );
         common::say!(
-            "| {style} | {size} | {} | {} | {} |",
+            "| {style} | {size} | {} | {} | {} | +{} / −{} | {:.3} |",
             r.episodes,
             points(&r.success),
-            points(&r.collision)
+            points(&r.collision),
+            r.success_gained,
+            r.success_lost,
+            r.sign_test_p_below()
         );
     }
     common::say!("\npoints, mean over seed indices ± standard error (test episodes only)");

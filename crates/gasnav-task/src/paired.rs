@@ -40,6 +40,45 @@ pub struct PairedRow {
     pub success: PairedEstimate,
     /// Difference of the collision rates.
     pub collision: PairedEstimate,
+    /// Paired episodes that A succeeds in more often than B (for groups: a larger mean).
+    pub success_gained: usize,
+    /// Paired episodes that A succeeds in less often than B.
+    pub success_lost: usize,
+}
+
+impl PairedRow {
+    /// One-sided sign test of "A succeeds less often than B" over the episodes whose success
+    /// changed: the probability of at least [`PairedRow::success_lost`] losses among the
+    /// `success_gained + success_lost` changed episodes if each were a fair coin (1 when none
+    /// changed). It tests the changed episodes themselves, where the standard error over seed
+    /// indices is degenerate when only a few episodes change (docs/training.md, session 23).
+    #[must_use]
+    pub fn sign_test_p_below(&self) -> f64 {
+        binomial_half_upper_tail(self.success_gained + self.success_lost, self.success_lost)
+    }
+}
+
+/// P(X >= k) for X ~ Binomial(n, 1/2), summed in log space (no overflow for any n).
+fn binomial_half_upper_tail(n: usize, k: usize) -> f64 {
+    if k == 0 {
+        return 1.0;
+    }
+    if k > n {
+        return 0.0;
+    }
+    let ln_half_n = -(n as f64) * std::f64::consts::LN_2;
+    // ln C(n, j) for j = k..=n, from ln C(n, 0) = 0 by C(n, j + 1) = C(n, j) (n - j) / (j + 1).
+    let mut ln_c = 0.0;
+    let mut terms = Vec::with_capacity(n - k + 1);
+    for j in 0..=n {
+        if j >= k {
+            terms.push(ln_c + ln_half_n);
+        }
+        ln_c += ((n - j) as f64).ln() - ((j + 1) as f64).ln();
+    }
+    let top = terms.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let sum: f64 = terms.iter().map(|t| (t - top).exp()).sum();
+    (top + sum.ln()).exp().min(1.0)
 }
 
 /// (preset, seed index, episode) → (episode seed, outcome) of one evaluation.
@@ -145,6 +184,9 @@ pub fn paired_differences(
         let mean_of = |v: &[(f64, f64)], f: fn(&(f64, f64)) -> f64| {
             v.iter().map(f).sum::<f64>() / v.len() as f64
         };
+        let changed =
+            |keep: fn(f64) -> bool| per_seed.values().flatten().filter(|d| keep(d.0)).count();
+        let (success_gained, success_lost) = (changed(|d| d > 0.0), changed(|d| d < 0.0));
         let success: Vec<f64> = per_seed.values().map(|v| mean_of(v, |d| d.0)).collect();
         let collision: Vec<f64> = per_seed.values().map(|v| mean_of(v, |d| d.1)).collect();
         rows.push(PairedRow {
@@ -153,6 +195,8 @@ pub fn paired_differences(
             episodes: per_seed.values().map(Vec::len).sum(),
             success: estimate(&success),
             collision: estimate(&collision),
+            success_gained,
+            success_lost,
         });
     }
     Ok(rows)
@@ -215,6 +259,30 @@ mod tests {
         // Collision differences: seed 0 0, seed 1 (-1 + 0) / 2 = -0.5; SE = 0.25.
         assert!((r.collision.mean + 0.25).abs() < 1e-12);
         assert!((r.collision.standard_error.unwrap() - 0.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn changed_episodes_are_counted_and_sign_tested() {
+        // Seed 0: s/t gained, s/s same; seed 1: t/s lost, c/t (no success either way) same.
+        let a = evaluation("p", "sstc");
+        let b = evaluation("p", "tsst");
+        let r = &paired_differences(&[&a], &[&b]).unwrap()[0];
+        assert_eq!((r.success_gained, r.success_lost), (1, 1));
+        // One loss of two changed: P(X >= 1) = 3/4.
+        assert!((r.sign_test_p_below() - 0.75).abs() < 1e-12);
+        let row = |gained, lost| PairedRow {
+            success_gained: gained,
+            success_lost: lost,
+            ..r.clone()
+        };
+        assert_eq!(row(0, 0).sign_test_p_below(), 1.0);
+        assert_eq!(row(3, 0).sign_test_p_below(), 1.0);
+        // Four losses and no gains: 1/16; seven: 1/128; eight of ten: 56/1024.
+        assert!((row(0, 4).sign_test_p_below() - 1.0 / 16.0).abs() < 1e-12);
+        assert!((row(0, 7).sign_test_p_below() - 1.0 / 128.0).abs() < 1e-12);
+        assert!((row(2, 8).sign_test_p_below() - 56.0 / 1024.0).abs() < 1e-12);
+        // Far beyond f64's 2^1023: half of 2,001 changed episodes lost or more is 1/2.
+        assert!((row(1000, 1001).sign_test_p_below() - 0.5).abs() < 1e-9);
     }
 
     #[test]
