@@ -168,6 +168,12 @@ struct TrainConfig {
     /// from its own choice, is charged this much reward for the replacement. The periodic
     /// evaluations then run the actor behind the shield too. `None` = no shield (the paper).
     shield_penalty: Option<f64>,
+    /// Charge this much reward for each action the safety shield would replace, but execute
+    /// the agent's own action (not in the paper): the swept-footprint check becomes a dense
+    /// warning before a collision while the collision itself stays real, so the actor cannot
+    /// lean on a shield it will not have alone. The periodic evaluations run the actor alone.
+    /// `None` = no charge (the paper). Exclusive with `shield_penalty`.
+    unsafe_action_penalty: Option<f64>,
     /// Reward for reaching the source, added to that step in every phase (gasnav-task's
     /// `EpisodeConfig::success_reward`; not in the paper). `None` = 0, the paper.
     success_reward: Option<f64>,
@@ -234,6 +240,7 @@ impl Default for TrainConfig {
             guidance_normalisation_m: None,
             range_normalisation_m: None,
             shield_penalty: None,
+            unsafe_action_penalty: None,
             success_reward: None,
             reward_goal: None,
             reward_distance: None,
@@ -372,6 +379,10 @@ struct Args {
     /// the paper; the periodic evaluations are shielded too).
     #[arg(long)]
     shield_penalty: Option<f64>,
+    /// Charge this much reward per action the safety shield would replace, executing the
+    /// agent's own action (not in the paper; the periodic evaluations run the actor alone).
+    #[arg(long)]
+    unsafe_action_penalty: Option<f64>,
     /// Reward for reaching the source, in every phase (not in the paper; default 0).
     #[arg(long)]
     success_reward: Option<f64>,
@@ -482,6 +493,7 @@ impl Args {
         c.guidance_normalisation_m = self.guidance_normalisation_m.or(c.guidance_normalisation_m);
         c.range_normalisation_m = self.range_normalisation_m.or(c.range_normalisation_m);
         c.shield_penalty = self.shield_penalty.or(c.shield_penalty);
+        c.unsafe_action_penalty = self.unsafe_action_penalty.or(c.unsafe_action_penalty);
         c.success_reward = self.success_reward.or(c.success_reward);
         c.reward_goal = self.reward_goal.map(RewardGoal::from).or(c.reward_goal);
         c.reward_distance = self
@@ -531,6 +543,17 @@ impl Args {
         }
         if !(c.checkpoint_every_s.is_finite() && c.checkpoint_every_s > 0.0) {
             bail!("checkpoint_every_s must be positive");
+        }
+        for (name, p) in [
+            ("shield_penalty", c.shield_penalty),
+            ("unsafe_action_penalty", c.unsafe_action_penalty),
+        ] {
+            if p.is_some_and(|p| !(p.is_finite() && p >= 0.0)) {
+                bail!("{name} must be finite and >= 0");
+            }
+        }
+        if c.shield_penalty.is_some() && c.unsafe_action_penalty.is_some() {
+            bail!("shield_penalty and unsafe_action_penalty exclude each other");
         }
         Ok(c)
     }
@@ -672,16 +695,19 @@ struct Finished {
     episode: u64,
     phase: usize,
     outcome: Option<EpisodeOutcome>,
-    /// Actions the safety shield replaced in the episode.
+    /// Actions the safety shield replaced in the episode (without a veto: would have replaced).
     interventions: u32,
 }
 
 /// Training with the safety shield in the loop: the guard and the reward charged per
-/// replaced action.
+/// action it replaces (or, without `veto`, would replace).
 #[derive(Debug, Clone)]
 struct TrainingShield {
     guard: FootprintGuard,
     penalty: f32,
+    /// Execute the shield's action (`shield_penalty`); `false` executes the agent's own and
+    /// only charges (`unsafe_action_penalty`).
+    veto: bool,
 }
 
 /// The trainer's environment: one [`GasSearchEnv`] per phase (two for a phase with a
@@ -811,6 +837,9 @@ impl Environment for CurriculumEnv {
         self.phase = self.phase_of(k);
         self.active = self.env_of(self.phase, k);
         self.interventions = 0;
+        if let Some(shield) = &mut self.shield {
+            shield.guard.reset();
+        }
         self.active_env().reset(s)
     }
 
@@ -820,13 +849,14 @@ impl Environment for CurriculumEnv {
         // no agent index.
         let (executed, charge) = match (&mut self.shield, Action::from_index(action)) {
             (Some(shield), Some(wanted)) => {
-                let safe = shield
-                    .guard
-                    .safe_action(&PolicyInput::from_env(env)?, wanted);
-                (
-                    Some(safe),
-                    if safe == wanted { 0.0 } else { shield.penalty },
-                )
+                let input = PolicyInput::from_env(env)?;
+                let (executed, replaced) = if shield.veto {
+                    let safe = shield.guard.safe_action(&input, wanted);
+                    (safe, safe != wanted)
+                } else {
+                    (wanted, !shield.guard.passes(&input, wanted))
+                };
+                (Some(executed), if replaced { shield.penalty } else { 0.0 })
             }
             _ => (None, 0.0),
         };
@@ -1015,16 +1045,21 @@ fn main() -> Result<()> {
         .or(phases.last())
         .map(|p| p.task.clone())
         .context("no phase")?;
-    let shield = config
-        .shield_penalty
-        .map(|p| -> Result<TrainingShield> {
+    let charge = match (config.shield_penalty, config.unsafe_action_penalty) {
+        (Some(p), _) => Some((p, true)),
+        (None, Some(p)) => Some((p, false)),
+        (None, None) => None,
+    };
+    let shield = charge
+        .map(|(p, veto)| -> Result<TrainingShield> {
             Ok(TrainingShield {
                 guard: FootprintGuard::new(&eval_task.vfh)?.with_shield(eval_task.shield)?,
                 penalty: p as f32,
+                veto,
             })
         })
         .transpose()?;
-    let shielded_eval = shield.is_some();
+    let shielded_eval = shield.as_ref().is_some_and(|s| s.veto);
     let env = CurriculumEnv::new(&phases, config.trainer.seed, config.run, shield)?;
     let total = env.total_episodes();
 

@@ -371,6 +371,36 @@ impl FootprintGuard {
         self.first_safe(&[wanted, toward, other, Action::Forward], input.robot)
     }
 
+    /// Whether the shield's check passes `wanted` in the state of `input` (its scan is
+    /// observed): `true` when `wanted` is safe at the first of [`FootprintGuard::first_safe`]'s
+    /// margins at which any action of [`Action::ALL`] is, or when none is at any margin (the scan
+    /// then offers nothing better). It is the first pass of the shield alone: no escape plan and
+    /// no evasion, so one to twelve swept checks. For a caller that charges an action the shield
+    /// would replace but leaves the choice to the agent (training without a veto).
+    pub fn passes(&mut self, input: &PolicyInput<'_>, wanted: Action) -> bool {
+        self.observe(input);
+        let candidates = [
+            wanted,
+            Action::Stop,
+            Action::Forward,
+            Action::TurnLeft,
+            Action::TurnRight,
+        ];
+        first_passing(&candidates, &self.margins(), |a, m| {
+            self.is_safe(a, input.robot, m)
+        })
+        .is_none_or(|a| a == wanted)
+    }
+
+    /// The margins of the shield's passes, m: the safety margin, the fallback margin, none.
+    fn margins(&self) -> [f64; 3] {
+        [
+            self.config.safety_margin_m,
+            self.shield.fallback_margin_m,
+            0.0,
+        ]
+    }
+
     /// Takes band points already filtered to `reach_m` (`base_footprint` frame), for callers
     /// that make their own pass over the scan.
     pub(crate) fn observe_near_points(&mut self, near_points: &[Point2<f64>], reach_m: f64) {
@@ -405,12 +435,9 @@ impl FootprintGuard {
 
     /// [`FootprintGuard::first_safe`] before the evasion.
     fn first_safe_of_scan(&mut self, candidates: &[Action], robot: &RobotModel) -> Action {
-        let margins = [
-            self.config.safety_margin_m,
-            self.shield.fallback_margin_m,
-            0.0,
-        ];
-        if let Some(a) = first_passing(candidates, &margins, |a, m| self.is_safe(a, robot, m)) {
+        if let Some(a) = first_passing(candidates, &self.margins(), |a, m| {
+            self.is_safe(a, robot, m)
+        }) {
             self.parked = 0;
             return a;
         }
@@ -907,6 +934,47 @@ mod tests {
             guard.safe_action(&input(&info, &post, &mount, &robot), Action::Stop),
             Action::Stop
         );
+    }
+
+    #[test]
+    fn passes_flags_what_the_shield_would_replace_and_replaces_nothing() {
+        let robot = RobotModel::burger().unwrap();
+        let mount = robot.lidar_mount;
+        let info = StepInfo::empty();
+        let mut guard = FootprintGuard::new(&VfhConfig::default()).unwrap();
+        let t = mount.translation.vector;
+        let post: Vec<Point3<f32>> = (-3..=3)
+            .map(|i| Point3::new(0.2 - t.x as f32, i as f32 * 0.01, 0.15 - t.z as f32))
+            .collect();
+        assert!(guard.passes(&input(&info, &[], &mount, &robot), Action::Forward));
+        // A post 0.2 m ahead: driving on would be replaced, turning or stopping would not.
+        let near = input(&info, &post, &mount, &robot);
+        assert!(!guard.passes(&near, Action::Forward));
+        for a in [Action::Stop, Action::TurnLeft, Action::TurnRight] {
+            assert!(guard.passes(&near, a), "{a:?}");
+        }
+        assert_eq!(guard.safe_action(&near, Action::TurnLeft), Action::TurnLeft);
+        // A ring of points touching the footprint: nothing passes at any margin, so nothing
+        // is flagged (the scan offers nothing better).
+        let ring: Vec<Point3<f32>> = (0..720)
+            .map(|i| {
+                let a = f64::from(i) * std::f64::consts::TAU / 720.0;
+                let r = 0.09;
+                Point3::new(
+                    (r * a.cos() - t.x) as f32,
+                    (r * a.sin()) as f32,
+                    (0.15 - t.z) as f32,
+                )
+            })
+            .collect();
+        let boxed = input(&info, &ring, &mount, &robot);
+        guard.observe(&near);
+        assert!(guard.is_safe(Action::Stop, &robot, 0.0));
+        guard.observe(&boxed);
+        for a in Action::ALL {
+            assert!(!guard.is_safe(a, &robot, 0.0), "{a:?}");
+            assert!(guard.passes(&boxed, a), "{a:?}");
+        }
     }
 
     #[test]
