@@ -379,13 +379,8 @@ impl FootprintGuard {
     /// would replace but leaves the choice to the agent (training without a veto).
     pub fn passes(&mut self, input: &PolicyInput<'_>, wanted: Action) -> bool {
         self.observe(input);
-        let candidates = [
-            wanted,
-            Action::Stop,
-            Action::Forward,
-            Action::TurnLeft,
-            Action::TurnRight,
-        ];
+        let mut candidates = [wanted; Action::COUNT + 1];
+        candidates[1..].copy_from_slice(&Action::ALL);
         first_passing(&candidates, &self.margins(), |a, m| {
             self.is_safe(a, input.robot, m)
         })
