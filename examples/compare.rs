@@ -5,7 +5,10 @@
 //! `paired_differences`). A side named several times is a group: per episode its outcome is the
 //! group's mean (e.g. the actors of two training runs). Per preset it also counts the episodes
 //! whose success changed and gives the one-sided sign test that A succeeds less often
-//! (`PairedRow::sign_test_p_below`), the second half of the shield rules since session 23.
+//! (`PairedRow::sign_test_p_below`), the second half of the shield rules since session 23, and
+//! whether A *falls* there (`PairedRow::falls`). Below the table it sums the presets
+//! (`paired_total`): successes and collisions of each side, and their difference per seed index,
+//! as the training rules since session 24 count them.
 //!
 //! ```sh
 //! # the shipped Raw Data actor against the shipped integrated policy, both behind the shield:
@@ -21,7 +24,9 @@ mod common;
 
 use anyhow::{Context, Result, bail};
 use clap::Parser;
-use gasnav::task::{EpisodeSummary, PairedEstimate, Preset, episodes_from_csv, paired_differences};
+use gasnav::task::{
+    EpisodeSummary, PairedEstimate, Preset, episodes_from_csv, paired_differences, paired_total,
+};
 use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
@@ -54,11 +59,11 @@ fn load(spec: &str) -> Result<Vec<EpisodeSummary>> {
     Ok(episodes)
 }
 
-/// Percentage points with the standard error.
-fn points(e: &PairedEstimate) -> String {
+/// `scale` x the estimate with its standard error (100 for percentage points, 1 for episodes).
+fn show(e: &PairedEstimate, scale: f64) -> String {
     e.standard_error.map_or_else(
-        || format!("{:+.1}", 100.0 * e.mean),
-        |se| format!("{:+.1} ± {:.1}", 100.0 * e.mean, 100.0 * se),
+        || format!("{:+.1}", scale * e.mean),
+        |se| format!("{:+.1} ± {:.1}", scale * e.mean, scale * se),
     )
 }
 
@@ -74,9 +79,9 @@ fn main() -> Result<()> {
     }
     common::say!("A = {}\nB = {}\n", args.a.join(" + "), args.b.join(" + "));
     common::say!(
-        "| Environment | Style | episodes | SNR A − B | CR A − B | successes gained / lost by A | sign test p (A below) |"
+        "| Environment | Style | episodes | SNR A − B | CR A − B | successes gained / lost by A | sign test p (A below) | A falls |"
     );
-    common::say!("|---|---|---|---|---|---|---|");
+    common::say!("|---|---|---|---|---|---|---|---|");
     for r in &rows {
         let (style, size) = Preset::by_name(&r.preset).map_or_else(
             |_| (r.preset.clone(), String::new()),
@@ -86,15 +91,32 @@ fn main() -> Result<()> {
             },
         );
         common::say!(
-            "| {style} | {size} | {} | {} | {} | +{} / −{} | {:.3} |",
+            "| {style} | {size} | {} | {} | {} | +{} / −{} | {:.3} | {} |",
             r.episodes,
-            points(&r.success),
-            points(&r.collision),
+            show(&r.success, 100.0),
+            show(&r.collision, 100.0),
             r.success_gained,
             r.success_lost,
-            r.sign_test_p_below()
+            r.sign_test_p_below(),
+            if r.falls() { "yes" } else { "no" }
         );
     }
     common::say!("\npoints, mean over seed indices ± standard error (test episodes only)");
+    if let Some(t) = paired_total(&a_refs, &b_refs)? {
+        common::say!(
+            "\nover the {} presets ({} episodes, {} seed indices):\n\
+             - successes: A {:.1}, B {:.1}; A − B per seed index {}\n\
+             - collisions: A {:.1}, B {:.1}; A − B per seed index {}",
+            t.presets,
+            t.episodes,
+            t.seeds,
+            t.successes_a,
+            t.successes_b,
+            show(&t.success, 1.0),
+            t.collisions_a,
+            t.collisions_b,
+            show(&t.collision, 1.0)
+        );
+    }
     Ok(())
 }

@@ -32,7 +32,7 @@ pub use error::{Result, TaskError};
 pub use evaluate::{Evaluation, EvaluationConfig, evaluate, run_episode};
 pub use info::{RingReading, StepInfo};
 pub use metrics::{EpisodeOutcome, EpisodeSummary, MeanStd, Metrics, SeedMetrics};
-pub use paired::{PairedEstimate, PairedRow, paired_differences};
+pub use paired::{PairedEstimate, PairedRow, PairedTotal, paired_differences, paired_total};
 pub use policy::{GreedyPolicy, Policy, PolicyInput, RandomPolicy};
 pub use preset::{
     PAPER_NAVIGATION, PAPER_OURS, PAPER_TRADITION, PRESETS, PaperCell, Preset, TableMode,

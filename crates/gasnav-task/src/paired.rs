@@ -56,6 +56,42 @@ impl PairedRow {
     pub fn sign_test_p_below(&self) -> f64 {
         binomial_half_upper_tail(self.success_gained + self.success_lost, self.success_lost)
     }
+
+    /// Whether A's success rate *falls* below B's: lower by more than two standard errors and
+    /// [`PairedRow::sign_test_p_below`] under 0.05 (the test of the shield and training rules
+    /// since session 23). Never with one seed index, which has no standard error.
+    #[must_use]
+    pub fn falls(&self) -> bool {
+        self.success
+            .standard_error
+            .is_some_and(|se| self.success.mean < -2.0 * se)
+            && self.sign_test_p_below() < 0.05
+    }
+}
+
+/// The paired differences A − B summed over every preset: the rules that judge a training
+/// variant over all rows at once (docs/training.md, session 24) count its successes and
+/// collisions over the presets, per seed index.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairedTotal {
+    /// Presets with paired episodes.
+    pub presets: usize,
+    /// Seed indices with paired episodes in any preset.
+    pub seeds: usize,
+    /// Episodes paired over all presets.
+    pub episodes: usize,
+    /// A's successes over the paired episodes (a group counts the mean of its evaluations).
+    pub successes_a: f64,
+    /// B's successes over the paired episodes.
+    pub successes_b: f64,
+    /// A's collisions over the paired episodes.
+    pub collisions_a: f64,
+    /// B's collisions over the paired episodes.
+    pub collisions_b: f64,
+    /// Per seed index, A's successes minus B's summed over the presets, in episodes.
+    pub success: PairedEstimate,
+    /// Per seed index, A's collisions minus B's summed over the presets, in episodes.
+    pub collision: PairedEstimate,
 }
 
 /// P(X >= k) for X ~ Binomial(n, 1/2), summed in log space (no overflow for any n).
@@ -118,19 +154,32 @@ fn estimate(per_seed: &[f64]) -> PairedEstimate {
     }
 }
 
-/// The paired differences A − B per preset, in the order the presets first appear in `a[0]`.
-///
-/// Each element of `a` and `b` is one evaluation's episodes of one method. Only episodes present
-/// in every evaluation of both sides are paired; presets without any are left out.
-///
-/// # Errors
-/// [`TaskError::InvalidConfig`] when a side is empty, when one evaluation lists an episode twice
-/// (several methods in one slice), or when the same (preset, seed index, episode) has different
-/// episode seeds in two evaluations (they were not run on the same episodes).
-pub fn paired_differences(
-    a: &[&[EpisodeSummary]],
-    b: &[&[EpisodeSummary]],
-) -> Result<Vec<PairedRow>> {
+/// One paired episode: each side's success and collision indicators, a group's as the mean over
+/// its evaluations.
+#[derive(Debug, Clone, Copy)]
+struct Pair {
+    success_a: f64,
+    collision_a: f64,
+    success_b: f64,
+    collision_b: f64,
+}
+
+impl Pair {
+    fn success(&self) -> f64 {
+        self.success_a - self.success_b
+    }
+
+    fn collision(&self) -> f64 {
+        self.collision_a - self.collision_b
+    }
+}
+
+/// Seed index → the paired episodes of one preset with that seed index.
+type PerSeed = BTreeMap<u32, Vec<Pair>>;
+
+/// The episodes present in every evaluation of both sides, per preset (in the order the presets
+/// first appear in `a[0]`, presets without any left out) and seed index.
+fn pair(a: &[&[EpisodeSummary]], b: &[&[EpisodeSummary]]) -> Result<Vec<(String, PerSeed)>> {
     if a.is_empty() || b.is_empty() {
         return Err(unpaired(
             "each side needs at least one evaluation".to_owned(),
@@ -150,10 +199,9 @@ pub fn paired_differences(
             .count() as f64
             / maps.len() as f64
     };
-    let mut rows = Vec::new();
+    let mut paired = Vec::new();
     for preset in presets {
-        // seed index -> per-episode differences (success, collision)
-        let mut per_seed: BTreeMap<u32, Vec<(f64, f64)>> = BTreeMap::new();
+        let mut per_seed = PerSeed::new();
         for (&key, &(seed, _)) in a_maps[0].range((preset, 0, 0)..=(preset, u32::MAX, u32::MAX)) {
             let mut all_present = true;
             for m in a_maps.iter().chain(&b_maps) {
@@ -172,34 +220,104 @@ pub fn paired_differences(
             if !all_present {
                 continue;
             }
-            let d = |what| rate(&a_maps, key, what) - rate(&b_maps, key, what);
-            per_seed
-                .entry(key.1)
-                .or_default()
-                .push((d(EpisodeOutcome::Success), d(EpisodeOutcome::Collision)));
+            per_seed.entry(key.1).or_default().push(Pair {
+                success_a: rate(&a_maps, key, EpisodeOutcome::Success),
+                collision_a: rate(&a_maps, key, EpisodeOutcome::Collision),
+                success_b: rate(&b_maps, key, EpisodeOutcome::Success),
+                collision_b: rate(&b_maps, key, EpisodeOutcome::Collision),
+            });
         }
-        if per_seed.is_empty() {
-            continue;
+        if !per_seed.is_empty() {
+            paired.push((preset.to_owned(), per_seed));
         }
-        let mean_of = |v: &[(f64, f64)], f: fn(&(f64, f64)) -> f64| {
-            v.iter().map(f).sum::<f64>() / v.len() as f64
-        };
-        let changed =
-            |keep: fn(f64) -> bool| per_seed.values().flatten().filter(|d| keep(d.0)).count();
-        let (success_gained, success_lost) = (changed(|d| d > 0.0), changed(|d| d < 0.0));
-        let success: Vec<f64> = per_seed.values().map(|v| mean_of(v, |d| d.0)).collect();
-        let collision: Vec<f64> = per_seed.values().map(|v| mean_of(v, |d| d.1)).collect();
-        rows.push(PairedRow {
-            preset: preset.to_owned(),
-            seeds: per_seed.len(),
-            episodes: per_seed.values().map(Vec::len).sum(),
-            success: estimate(&success),
-            collision: estimate(&collision),
-            success_gained,
-            success_lost,
-        });
     }
+    Ok(paired)
+}
+
+/// The paired differences A − B per preset, in the order the presets first appear in `a[0]`.
+///
+/// Each element of `a` and `b` is one evaluation's episodes of one method. Only episodes present
+/// in every evaluation of both sides are paired; presets without any are left out.
+///
+/// # Errors
+/// [`TaskError::InvalidConfig`] when a side is empty, when one evaluation lists an episode twice
+/// (several methods in one slice), or when the same (preset, seed index, episode) has different
+/// episode seeds in two evaluations (they were not run on the same episodes).
+pub fn paired_differences(
+    a: &[&[EpisodeSummary]],
+    b: &[&[EpisodeSummary]],
+) -> Result<Vec<PairedRow>> {
+    let rows = pair(a, b)?
+        .into_iter()
+        .map(|(preset, per_seed)| {
+            let mean_of =
+                |v: &[Pair], f: fn(&Pair) -> f64| v.iter().map(f).sum::<f64>() / v.len() as f64;
+            let changed = |keep: fn(f64) -> bool| {
+                per_seed
+                    .values()
+                    .flatten()
+                    .filter(|p| keep(p.success()))
+                    .count()
+            };
+            let success: Vec<f64> = per_seed
+                .values()
+                .map(|v| mean_of(v, Pair::success))
+                .collect();
+            let collision: Vec<f64> = per_seed
+                .values()
+                .map(|v| mean_of(v, Pair::collision))
+                .collect();
+            PairedRow {
+                seeds: per_seed.len(),
+                episodes: per_seed.values().map(Vec::len).sum(),
+                success: estimate(&success),
+                collision: estimate(&collision),
+                success_gained: changed(|d| d > 0.0),
+                success_lost: changed(|d| d < 0.0),
+                preset,
+            }
+        })
+        .collect();
     Ok(rows)
+}
+
+/// The paired differences A − B summed over every preset ([`PairedTotal`]); `None` when the
+/// sides share no episode. Per seed index, the differences of all presets' paired episodes with
+/// that seed index are summed; the estimate is over seed indices, as in [`paired_differences`].
+///
+/// # Errors
+/// As [`paired_differences`].
+pub fn paired_total(
+    a: &[&[EpisodeSummary]],
+    b: &[&[EpisodeSummary]],
+) -> Result<Option<PairedTotal>> {
+    let paired = pair(a, b)?;
+    if paired.is_empty() {
+        return Ok(None);
+    }
+    // seed index -> (success, collision) differences summed over the presets
+    let mut per_seed: BTreeMap<u32, (f64, f64)> = BTreeMap::new();
+    let all = || paired.iter().flat_map(|(_, s)| s.values()).flatten();
+    for (seed, pairs) in paired.iter().flat_map(|(_, s)| s) {
+        let sums = per_seed.entry(*seed).or_default();
+        for p in pairs {
+            sums.0 += p.success();
+            sums.1 += p.collision();
+        }
+    }
+    let sum = |f: fn(&Pair) -> f64| all().map(f).sum::<f64>();
+    let (success, collision): (Vec<f64>, Vec<f64>) = per_seed.into_values().unzip();
+    Ok(Some(PairedTotal {
+        presets: paired.len(),
+        seeds: success.len(),
+        episodes: all().count(),
+        successes_a: sum(|p| p.success_a),
+        successes_b: sum(|p| p.success_b),
+        collisions_a: sum(|p| p.collision_a),
+        collisions_b: sum(|p| p.collision_b),
+        success: estimate(&success),
+        collision: estimate(&collision),
+    }))
 }
 
 #[cfg(test)]
@@ -308,6 +426,52 @@ mod tests {
         assert_eq!(rows[0].episodes, 3);
         assert_eq!(rows[0].seeds, 2);
         assert!(rows[0].success.standard_error.is_some());
+    }
+
+    #[test]
+    fn the_total_sums_every_preset_per_seed_index() {
+        // p: seed 0 s/t s/s, seed 1 c/c t/s; q: seed 0 c/t c/c, seed 1 s/s s/t.
+        let mut a = evaluation("p", "ssct");
+        a.extend(evaluation("q", "ccss"));
+        let mut b = evaluation("p", "tscs");
+        b.extend(evaluation("q", "tcst"));
+        let t = paired_total(&[&a], &[&b]).unwrap().unwrap();
+        assert_eq!((t.presets, t.seeds, t.episodes), (2, 2, 8));
+        assert_eq!((t.successes_a, t.successes_b), (4.0, 3.0));
+        assert_eq!((t.collisions_a, t.collisions_b), (3.0, 2.0));
+        // Successes per seed index: 0: +1 (p) + 0 (q) = 1; 1: -1 (p) + 1 (q) = 0.
+        assert!((t.success.mean - 0.5).abs() < 1e-12);
+        assert!((t.success.standard_error.unwrap() - 0.5).abs() < 1e-12);
+        // Collisions: seed 0: 0 + 1 = 1; seed 1: 0 + 0 = 0.
+        assert!((t.collision.mean - 0.5).abs() < 1e-12);
+        // Nothing shared is `None`.
+        let none = paired_total(&[&evaluation("r", "ssss")], &[&b]).unwrap();
+        assert!(none.is_none());
+    }
+
+    #[test]
+    fn a_row_falls_only_below_two_standard_errors_and_by_the_sign_test() {
+        let estimate = |mean, se| PairedEstimate {
+            mean,
+            standard_error: se,
+        };
+        let row = |mean, se, gained, lost| PairedRow {
+            preset: "p".to_owned(),
+            seeds: 5,
+            episodes: 500,
+            success: estimate(mean, se),
+            collision: estimate(0.0, se),
+            success_gained: gained,
+            success_lost: lost,
+        };
+        assert!(row(-0.03, Some(0.01), 0, 15).falls());
+        assert!(!row(-0.03, Some(0.02), 0, 15).falls(), "within two s.e.");
+        assert!(
+            !row(-0.03, Some(0.01), 10, 15).falls(),
+            "sign test p = 0.21"
+        );
+        assert!(!row(-0.03, None, 0, 15).falls(), "one seed index");
+        assert!(!row(0.03, Some(0.01), 15, 0).falls());
     }
 
     #[test]
