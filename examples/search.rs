@@ -26,16 +26,9 @@ struct Args {
     /// TOML task config (overrides --preset).
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Method: auto (the best shipped policy behind the safety shield:
-    /// `policies/pooled-3m-utd2-ensemble/`, else `policies/pooled-3m-paper-schedule-ensemble/`,
-    /// else `policies/pooled-3m-shared-ensemble/`, else `policies/pooled-3m-wait-ensemble8/`,
-    /// else `policies/pooled-3m-wait-ensemble4/`, else `policies/pooled-3m-wait-ensemble/`, else
-    /// `policies/pooled-3m-wait-avg/`, else `policies/pooled-3m/`, else `policies/pooled/`, else
-    /// `policies/default/`; Tradition if none is shipped),
-    /// tradition, greedy, random, sac (the policy alone, as in the paper), raw (the shipped Raw
-    /// Data baseline, reading raw ring concentrations); a `+shield` suffix (e.g. `sac+shield`,
-    /// `greedy+shield`) adds the swept-footprint safety shield (not in the paper).
-    #[arg(long, default_value = "auto")]
+    /// Method: auto, tradition, greedy, random, sac, raw, optionally with `+shield`
+    /// ([`method_help`] writes the `--help` text, with `auto`'s order of preference).
+    #[arg(long, default_value = "auto", help = method_help())]
     method: String,
     /// Policy checkpoint directory for `sac` or `raw` (actor.safetensors + network.json, or an
     /// ensemble's ensemble.toml; default: `policies/default/` or `policies/raw/`).
@@ -75,6 +68,18 @@ struct Args {
     /// Skip the MCAP and PNG.
     #[arg(long)]
     no_record: bool,
+}
+
+/// `--method`'s help. `auto`'s order of preference comes from the list `auto` reads, so the
+/// help cannot fall behind the shipped policy.
+fn method_help() -> String {
+    format!(
+        "Method: auto (the best shipped policy behind the safety shield: {}; Tradition if none is \
+         shipped), tradition, greedy, random, sac (the policy alone, as in the paper), raw (the \
+         shipped Raw Data baseline, reading raw ring concentrations); a `+shield` suffix (e.g. \
+         `sac+shield`, `greedy+shield`) adds the swept-footprint safety shield (not in the paper)",
+        common::shipped_preference_text()
+    )
 }
 
 fn main() -> Result<()> {

@@ -197,6 +197,19 @@ const SHIPPED_PREFERENCE: [&str; 15] = [
     "pooled",
 ];
 
+/// `search --method auto`'s order of preference as help text, read from [`SHIPPED_PREFERENCE`]
+/// so that `--help` names what `auto` runs: `` `policies/<first>/`, else ..., else
+/// `policies/default/` `` (the fallback of [`best_shipped_policy`]).
+pub(crate) fn shipped_preference_text() -> String {
+    SHIPPED_PREFERENCE
+        .iter()
+        .copied()
+        .chain(std::iter::once("default"))
+        .map(|name| format!("`policies/{name}/`"))
+        .collect::<Vec<_>>()
+        .join(", else ")
+}
+
 /// The best shipped policy for `search`: the first of [`SHIPPED_PREFERENCE`] under
 /// `policies/` that holds a policy, else [`shipped_policy`].
 pub(crate) fn best_shipped_policy() -> Option<PathBuf> {
