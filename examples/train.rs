@@ -135,6 +135,11 @@ struct TrainConfig {
     /// `obstacles_min..=obstacles_max` (a density mix, not in the paper; `None` = a fixed
     /// count).
     obstacles_max: Option<usize>,
+    /// How many of each training scene's obstacles move, as S_d's movers do (gasnav-sim's
+    /// `SceneConfig::mover_count`; not in the paper): movers among the still boxes from the
+    /// first episode, in every phase on the training preset. Not applied to the dynamic preset,
+    /// whose obstacles all move. 0 = still rooms, the paper.
+    movers: usize,
     /// Phase 1 episodes: oracle guidance (the paper: 1500).
     phase1_episodes: u64,
     /// Phase 2 episodes: GFOA guidance (the paper: 500).
@@ -228,6 +233,7 @@ impl Default for TrainConfig {
             preset: "sr-4x4-20".to_owned(),
             obstacles_min: None,
             obstacles_max: None,
+            movers: 0,
             phase1_episodes: 1500,
             phase2_episodes: 500,
             dynamic_episodes: 0,
@@ -307,6 +313,9 @@ struct Args {
     /// min..=max (a density mix; default: a fixed count).
     #[arg(long)]
     obstacles_max: Option<usize>,
+    /// How many of each training scene's obstacles move like S_d's movers (default 0).
+    #[arg(long, value_name = "N")]
+    movers: Option<usize>,
     /// Master seed of the learner (network init, sampling).
     #[arg(long)]
     seed: Option<u64>,
@@ -478,6 +487,7 @@ impl Args {
         set!(self.final_episodes => c.final_episodes);
         set!(self.final_dynamic_every => c.final_dynamic_every);
         set!(self.preset => c.preset);
+        set!(self.movers => c.movers);
         set!(self.run => c.run);
         set!(self.eval_every => c.eval_every_episodes);
         set!(self.eval_seeds => c.eval_seeds);
@@ -612,15 +622,19 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
         train.scene.obstacle_count = n;
     }
     train.scene.obstacle_count_max = c.obstacles_max;
+    train.scene.mover_count = c.movers;
     train
         .scene
         .validate()
-        .context("the training scenes' obstacle range (obstacles_min / obstacles_max)")?;
+        .context("the training scenes' obstacles (obstacles_min / obstacles_max / movers)")?;
     if let Some(max) = c.obstacles_max {
         train.name = format!(
             "{} ({}..={max} obstacles)",
             c.preset, train.scene.obstacle_count
         );
+    }
+    if c.movers > 0 {
+        train.name = format!("{} ({} moving)", train.name, c.movers);
     }
     let dynamic = Preset::by_name(&c.dynamic_preset)?.config(TableMode::GasSearch);
     let list = match c.method {

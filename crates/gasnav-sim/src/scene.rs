@@ -50,6 +50,13 @@ pub struct SceneConfig {
     /// `obstacle_count..=obstacle_count_max` (a density mix for training; count). `None` (the
     /// paper's scenes) draws nothing, so fixed-count scenes do not change.
     pub obstacle_count_max: Option<usize>,
+    /// How many of the obstacles move (count; the first ones placed), at a constant velocity
+    /// drawn as S_d's movers' (`mover_speed_min_m_s..mover_speed_max_m_s`, a uniform heading),
+    /// bouncing off walls and each other: movers among still obstacles, a training mix not in
+    /// the paper. In S_r a mover is S_d's moving box; in S_c and S_m the obstacle drawn moves.
+    /// At most `obstacle_count`; ignored by [`SceneKind::Dynamic`], whose obstacles all move.
+    /// 0 (the paper's scenes) draws nothing, so still scenes do not change.
+    pub mover_count: usize,
     /// Whether boxes get a uniformly random yaw (otherwise axis-aligned).
     pub random_yaw: bool,
     /// Minimum footprint gap between obstacles (m).
@@ -86,6 +93,7 @@ impl Default for SceneConfig {
             room_height_m: 2.5,
             obstacle_count: 20,
             obstacle_count_max: None,
+            mover_count: 0,
             random_yaw: true,
             obstacle_gap_m: 0.0,
             min_start_source_distance_m: 1.0,
@@ -212,6 +220,13 @@ impl SceneConfig {
                 "obstacle_count_max",
                 max as f64,
                 "must be >= obstacle_count",
+            );
+        }
+        if self.kind != SceneKind::Dynamic && self.mover_count > self.obstacle_count {
+            return bad(
+                "mover_count",
+                self.mover_count as f64,
+                "must be <= obstacle_count",
             );
         }
         if self.room_size_x_m * self.room_size_y_m
@@ -349,7 +364,15 @@ impl Scene {
     }
 }
 
-fn draw_obstacle(config: &SceneConfig, room: &Room, rng: &mut ChaCha8Rng) -> Result<Obstacle> {
+/// Draws one obstacle; `moving` gives it S_d's constant-velocity motion (always in
+/// [`SceneKind::Dynamic`]). The motion is drawn after the shape, so a still obstacle takes the
+/// draws it always took.
+fn draw_obstacle(
+    config: &SceneConfig,
+    room: &Room,
+    moving: bool,
+    rng: &mut ChaCha8Rng,
+) -> Result<Obstacle> {
     let (hx, hy) = (0.5 * room.size_x_m, 0.5 * room.size_y_m);
     let x = rng.random_range(-hx..hx);
     let y = rng.random_range(-hy..hy);
@@ -359,20 +382,15 @@ fn draw_obstacle(config: &SceneConfig, room: &Room, rng: &mut ChaCha8Rng) -> Res
         0.0
     };
     let pose = Pose2::new(x, y, yaw);
-    match config.kind {
-        SceneKind::Random => Obstacle::new_box(ObstacleKind::WoodenBox, pose, 0.2, 0.2, 0.3),
-        SceneKind::Dynamic => {
-            let speed = if config.mover_speed_max_m_s > config.mover_speed_min_m_s {
-                rng.random_range(config.mover_speed_min_m_s..config.mover_speed_max_m_s)
+    let moving = moving || config.kind == SceneKind::Dynamic;
+    let still = match config.kind {
+        SceneKind::Random | SceneKind::Dynamic => {
+            let kind = if moving {
+                ObstacleKind::Mover
             } else {
-                config.mover_speed_min_m_s
+                ObstacleKind::WoodenBox
             };
-            let heading = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
-            Obstacle::new_box(ObstacleKind::Mover, pose, 0.2, 0.2, 0.3)?.with_motion(
-                Motion::ConstantVelocity {
-                    velocity_m_s: Vector2::new(heading.cos(), heading.sin()) * speed,
-                },
-            )
+            Obstacle::new_box(kind, pose, 0.2, 0.2, 0.3)
         }
         SceneKind::Complex => {
             let sx = rng.random_range(0.1..0.5);
@@ -402,7 +420,19 @@ fn draw_obstacle(config: &SceneConfig, room: &Room, rng: &mut ChaCha8Rng) -> Res
                 Obstacle::new_cylinder(ObstacleKind::OilDrum, Point2::new(x, y), r, h)
             }
         },
+    }?;
+    if !moving {
+        return Ok(still);
     }
+    let speed = if config.mover_speed_max_m_s > config.mover_speed_min_m_s {
+        rng.random_range(config.mover_speed_min_m_s..config.mover_speed_max_m_s)
+    } else {
+        config.mover_speed_min_m_s
+    };
+    let heading = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+    still.with_motion(Motion::ConstantVelocity {
+        velocity_m_s: Vector2::new(heading.cos(), heading.sin()) * speed,
+    })
 }
 
 fn place_obstacles(
@@ -415,7 +445,8 @@ fn place_obstacles(
     for i in 0..count {
         let mut placed = false;
         for _ in 0..config.placement_tries {
-            let o = draw_obstacle(config, room, rng).map_err(|e| e.to_string())?;
+            let o = draw_obstacle(config, room, i < config.mover_count, rng)
+                .map_err(|e| e.to_string())?;
             if geometry::obstacle_wall_distance_m(&o, room) < 0.0 {
                 continue;
             }
@@ -596,6 +627,68 @@ mod tests {
             Scene::generate(&too_many, 1),
             Err(SimError::SceneGeneration { .. })
         ));
+    }
+
+    #[test]
+    fn mover_count_moves_the_first_obstacles_and_keeps_them_off_the_start() {
+        let cfg = SceneConfig {
+            mover_count: 4,
+            ..SceneConfig::random(4.0, 20)
+        };
+        for seed in 0..10 {
+            let s = Scene::generate(&cfg, seed).unwrap();
+            assert_eq!(s.obstacles.len(), 20);
+            for (i, o) in s.obstacles.iter().enumerate() {
+                assert_eq!(o.is_moving(), i < 4, "obstacle {i} of seed {seed}");
+                let want = if i < 4 {
+                    ObstacleKind::Mover
+                } else {
+                    ObstacleKind::WoodenBox
+                };
+                assert_eq!(o.kind, want);
+                if let Motion::ConstantVelocity { velocity_m_s } = o.motion {
+                    let speed = velocity_m_s.norm();
+                    assert!(
+                        (cfg.mover_speed_min_m_s..=cfg.mover_speed_max_m_s).contains(&speed),
+                        "{speed}"
+                    );
+                    assert!(
+                        o.signed_distance_m(&s.start.position())
+                            > cfg.robot_radius_m + cfg.mover_start_clearance_m
+                    );
+                }
+            }
+        }
+        // In S_m the drawn obstacle itself moves, whatever its kind.
+        let mixed = SceneConfig {
+            mover_count: 3,
+            ..SceneConfig::mixed()
+        };
+        let s = Scene::generate(&mixed, 2).unwrap();
+        assert_eq!(s.obstacles.iter().filter(|o| o.is_moving()).count(), 3);
+        assert!(s.obstacles.iter().all(|o| o.kind != ObstacleKind::Mover));
+        // S_d's obstacles all move, whatever the count says.
+        let dynamic = SceneConfig {
+            mover_count: 2,
+            ..SceneConfig::dynamic()
+        };
+        assert_eq!(
+            Scene::generate(&dynamic, 3).unwrap(),
+            Scene::generate(&SceneConfig::dynamic(), 3).unwrap()
+        );
+        let too_many = SceneConfig {
+            mover_count: 21,
+            ..SceneConfig::random(4.0, 20)
+        };
+        assert!(matches!(
+            too_many.validate(),
+            Err(SimError::InvalidConfig {
+                field: "mover_count",
+                ..
+            })
+        ));
+        let c: SceneConfig = toml::from_str("mover_count = 3").unwrap();
+        assert_eq!(c.mover_count, 3);
     }
 
     #[test]
