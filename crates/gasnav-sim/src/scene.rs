@@ -7,6 +7,10 @@
 //! of an occupancy grid inflated by `robot_radius_m`, at least `min_start_source_distance_m`
 //! apart, and are accepted only if a 4-connected free path joins them. Every loop is bounded:
 //! a request that cannot be met (e.g. 400 boxes in 4 x 4 m) returns [`SimError::SceneGeneration`].
+//!
+//! Beyond the paper, two training mixes: a range of obstacle counts
+//! ([`SceneConfig::obstacle_count_max`]) and S_d's movers among the still obstacles of the other
+//! families ([`SceneConfig::mover_count`]).
 
 use nalgebra::{Point2, Vector2};
 use rand::{Rng, SeedableRng};
