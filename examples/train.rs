@@ -10,7 +10,9 @@
 //! `[expert]` table in the TOML replaces GFOA behind K after phase 1, e.g. the pooled-gradient
 //! expert of `configs/train-pooled-expert-raw.toml`, and a `[phase1_expert]` table replaces the
 //! oracle in phase 1, e.g. the goal 1 m toward the source of `configs/train-ahead-ours.toml`
-//! (neither is in the paper).
+//! (neither is in the paper). `--obstacles-min`/`--obstacles-max` draw each training scene's
+//! box count from a range, and `--movers N` makes N of its boxes move as S_d's do, from the
+//! first episode (training mixes, not in the paper).
 //!
 //! ```sh
 //! # the default run (1500 + 500 episodes, default network) into out/train:
