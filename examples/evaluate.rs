@@ -6,7 +6,10 @@
 //! # Table II (navigation only) for greedy on two presets:
 //! cargo run --release --example evaluate -- --table ii --methods greedy --presets sr-4x4-10,sr-8x8-40
 //! ```
-//! Writes `episodes.csv` (one line per episode) and `table.md` into `--out`.
+//! Writes `episodes.csv` (one line per episode) and `table.md` into `--out`; with
+//! `--audit-collisions` also `collisions.csv` and `collisions.md` (gasnav-task's
+//! `collision_audit`: what each collision touched, who moved, and how many steps before it the
+//! robot could still have kept clear, with the four actions and with a reverse).
 
 mod common;
 
@@ -14,8 +17,8 @@ use anyhow::{Context, Result};
 use clap::Parser;
 use gasnav::expert::ExpertConfig;
 use gasnav::task::{
-    Evaluation, EvaluationConfig, Metrics, PRESETS, PlumeModelConfig, Preset, TableMode, evaluate,
-    table_ii, table_iii, write_episodes_csv,
+    Evaluation, EvaluationConfig, Metrics, PRESETS, PlumeModelConfig, Preset, TableMode,
+    collision_audit_table, evaluate, table_ii, table_iii, write_collisions_csv, write_episodes_csv,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -92,6 +95,10 @@ struct Args {
     /// Run seeds one after another instead of in parallel.
     #[arg(long)]
     sequential: bool,
+    /// Audit every collision (not in the paper; slower): writes collisions.csv and
+    /// collisions.md.
+    #[arg(long)]
+    audit_collisions: bool,
     /// Output directory for episodes.csv and table.md.
     #[arg(long, default_value = "out/evaluate")]
     out: PathBuf,
@@ -158,6 +165,7 @@ fn main() -> Result<()> {
         episodes_per_seed: args.episodes,
         first_seed_index: args.first_seed,
         parallel: !args.sequential,
+        audit_collisions: args.audit_collisions,
     };
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
@@ -169,6 +177,7 @@ fn main() -> Result<()> {
     }
     let started = std::time::Instant::now();
     let mut all_episodes = Vec::new();
+    let mut all_collisions = Vec::new();
     let mut results: Vec<Vec<Option<Evaluation>>> = Vec::new();
     for preset in &presets {
         let mut config = preset.config(mode);
@@ -225,6 +234,7 @@ fn main() -> Result<()> {
                 &|_| bar.inc(1),
             )?;
             all_episodes.extend(result.episodes.iter().cloned());
+            all_collisions.extend(result.collisions.iter().cloned());
             row.push(Some(result));
         }
         results.push(row);
@@ -272,5 +282,13 @@ fn main() -> Result<()> {
         csv.display(),
         args.out.join("table.md").display()
     );
+    if args.audit_collisions {
+        let audit = collision_audit_table(&all_collisions);
+        common::say!("{audit}");
+        let csv = args.out.join("collisions.csv");
+        write_collisions_csv(&csv, &all_collisions)?;
+        std::fs::write(args.out.join("collisions.md"), &audit)?;
+        common::say!("collisions: {}", csv.display());
+    }
     Ok(())
 }

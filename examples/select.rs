@@ -186,6 +186,7 @@ fn main() -> Result<()> {
         episodes_per_seed: args.episodes,
         first_seed_index: args.first_seed,
         parallel: true,
+        audit_collisions: false,
     };
     let per_preset_episodes = args.seeds as usize * args.episodes as usize;
     let selection = common::selection(false);

@@ -1228,6 +1228,7 @@ fn main() -> Result<()> {
                 episodes_per_seed: config.eval_episodes,
                 first_seed_index: config.eval_first_seed,
                 parallel: true,
+                audit_collisions: false,
             };
             let actor = trainer.agent().actor().clone();
             let result = evaluate(

@@ -81,6 +81,7 @@ fn evaluation_is_reproducible_and_parallel_equals_sequential() {
         episodes_per_seed: 3,
         first_seed_index: 10,
         parallel: true,
+        audit_collisions: true,
     };
     let a = evaluate(&config, make, &run, &|_| {}).unwrap();
     run.parallel = false;

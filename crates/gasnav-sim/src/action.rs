@@ -82,6 +82,28 @@ impl Action {
         }
     }
 
+    /// Lower-case name (`forward`, `turn_left`, `turn_right`, `stop`, `reverse`), as in CSV
+    /// files.
+    #[must_use]
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Action::Forward => "forward",
+            Action::TurnLeft => "turn_left",
+            Action::TurnRight => "turn_right",
+            Action::Stop => "stop",
+            Action::Reverse => "reverse",
+        }
+    }
+
+    /// The action named `name` by [`Action::as_str`], or `None`.
+    #[must_use]
+    pub fn from_name(name: &str) -> Option<Action> {
+        [Action::ALL.as_slice(), &[Action::Reverse]]
+            .concat()
+            .into_iter()
+            .find(|a| a.as_str() == name)
+    }
+
     /// The paper's wheel speeds (Sec. V-A) for this action; `Forward`'s negated for
     /// [`Action::Reverse`].
     #[must_use]
@@ -109,6 +131,14 @@ mod tests {
         assert_eq!(Action::from_index(4), None);
         assert_eq!(Action::Reverse.index(), Action::COUNT);
         assert_eq!(Action::from_index(Action::Reverse.index()), None);
+    }
+
+    #[test]
+    fn names_round_trip() {
+        for a in [Action::ALL.as_slice(), &[Action::Reverse]].concat() {
+            assert_eq!(Action::from_name(a.as_str()), Some(a));
+        }
+        assert_eq!(Action::from_name("left"), None);
     }
 
     #[test]

@@ -267,6 +267,15 @@ pub(crate) fn clearance_m(
     best
 }
 
+/// What a footprint in contact touches first ([`first_contact`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Touch {
+    /// A footprint corner is on or outside a wall.
+    Wall,
+    /// The obstacle at this index of the slice checked.
+    Obstacle(usize),
+}
+
 /// Whether the robot footprint at `pose` touches or overlaps an obstacle or leaves the room.
 pub(crate) fn in_contact(
     fp: &Footprint,
@@ -274,16 +283,30 @@ pub(crate) fn in_contact(
     room: &Room,
     obstacles: &[Obstacle],
 ) -> bool {
-    let robot = placed_robot(fp, pose);
+    first_contact(fp, pose, room, obstacles).is_some()
+}
+
+/// What the robot footprint at `pose` touches: the walls first, then the first obstacle in
+/// slice order; `None` when it touches nothing.
+pub(crate) fn first_contact(
+    fp: &Footprint,
+    pose: &Pose2,
+    room: &Room,
+    obstacles: &[Obstacle],
+) -> Option<Touch> {
     // Walls: exact from the footprint corners (the room is convex, the footprint a rectangle).
     let corners_inside = fp
         .corners_m()
         .iter()
         .all(|c| room.wall_distance_m(&pose.transform_point(c)) > 0.0);
     if !corners_inside {
-        return true;
+        return Some(Touch::Wall);
     }
-    obstacles.iter().any(|o| robot_touches(&robot, o))
+    let robot = placed_robot(fp, pose);
+    obstacles
+        .iter()
+        .position(|o| robot_touches(&robot, o))
+        .map(Touch::Obstacle)
 }
 
 /// Whether the robot footprint at `pose` touches or overlaps obstacle `o` (walls ignored).

@@ -7,7 +7,8 @@
 //! - [`Obstacle`], [`ObstacleShape`], [`Motion`], [`Room`]: upright prisms, static or moving.
 //! - [`Scene`], [`SceneConfig`], [`SceneKind`]: the paper's S_r, S_d, S_c, S_m generators.
 //! - [`EscapeCheck`]: whether the robot can leave a start pose (no reversing, pivoting turns).
-//! - [`World`], [`WorldConfig`], [`StepReport`]: stepping, clearance, contact, occupancy.
+//! - [`World`], [`WorldConfig`], [`StepReport`], [`Contact`]: stepping, clearance, contact (and
+//!   what was touched), occupancy, and [`World::keeps_clear`]'s counterfactual look-ahead.
 //! - [`LidarConfig`], [`LidarScan`], [`LidarCaster`], [`FastCaster`], [`ParryCaster`]: VLP-16 casting.
 //! - [`OccupancyGrid`]: rasterised occupancy and free-path checks.
 //!
@@ -43,4 +44,4 @@ pub use path_field::PathField;
 pub use pose::{Pose2, wrap_angle};
 pub use robot::{BURGER_URDF, Footprint, RobotModel};
 pub use scene::{Scene, SceneConfig, SceneKind};
-pub use world::{StepReport, World, WorldConfig};
+pub use world::{Contact, MAX_KEEP_CLEAR_STEPS, StepReport, World, WorldConfig};

@@ -188,6 +188,32 @@ impl Obstacle {
         !matches!(self.motion, Motion::Static)
     }
 
+    /// The velocity the obstacle is driving at now (m/s, `map`): its constant velocity, the
+    /// speed towards its next waypoint (zero on it), or zero when still. A mover blocked by
+    /// another body keeps its velocity here; the world holds it in place.
+    #[must_use]
+    pub fn velocity_m_s(&self) -> Vector2<f64> {
+        match &self.motion {
+            Motion::Static => Vector2::zeros(),
+            Motion::ConstantVelocity { velocity_m_s } => *velocity_m_s,
+            Motion::Waypoints {
+                points,
+                speed_m_s,
+                next,
+            } => {
+                let to_goal = points
+                    .get(*next)
+                    .map_or_else(Vector2::zeros, |g| g - self.pose.position());
+                let dist = to_goal.norm();
+                if dist > 1e-12 {
+                    to_goal * (speed_m_s / dist)
+                } else {
+                    Vector2::zeros()
+                }
+            }
+        }
+    }
+
     /// Radius of the footprint's circumscribed circle about its centre (m).
     #[must_use]
     pub fn bounding_radius_m(&self) -> f64 {
@@ -473,6 +499,35 @@ mod tests {
             })
             .is_err()
         );
+    }
+
+    #[test]
+    fn velocity_is_the_motion_now() {
+        let still =
+            Obstacle::new_cylinder(ObstacleKind::OilDrum, Point2::origin(), 0.2, 0.3).unwrap();
+        assert_eq!(still.velocity_m_s(), Vector2::zeros());
+        let v = Vector2::new(0.1, -0.05);
+        let cv = still
+            .clone()
+            .with_motion(Motion::ConstantVelocity { velocity_m_s: v })
+            .unwrap();
+        assert_eq!(cv.velocity_m_s(), v);
+        let wp = still
+            .with_motion(Motion::Waypoints {
+                points: vec![Point2::new(0.0, 2.0), Point2::origin()],
+                speed_m_s: 0.3,
+                next: 0,
+            })
+            .unwrap();
+        assert_relative_eq!(wp.velocity_m_s(), Vector2::new(0.0, 0.3), epsilon = 1e-12);
+        let on_goal = wp
+            .with_motion(Motion::Waypoints {
+                points: vec![Point2::origin()],
+                speed_m_s: 0.3,
+                next: 0,
+            })
+            .unwrap();
+        assert_eq!(on_goal.velocity_m_s(), Vector2::zeros());
     }
 
     #[test]

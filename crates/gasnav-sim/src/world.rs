@@ -3,7 +3,13 @@
 //! One [`World::step`] lasts `control_period_s` and is split into `collision_substeps` equal
 //! sub-steps; in each, moving obstacles advance (bouncing off walls and each other), then the robot
 //! pose is integrated exactly ([`integrate_unicycle`]) and checked for contact. On the first
-//! contact the robot stays at its last contact-free pose and the step reports the collision.
+//! contact the robot stays at its last contact-free pose and the step reports the collision and
+//! what it touched ([`Contact`]).
+//!
+//! [`World::keeps_clear`] answers the counterfactual question a collision audit asks: could some
+//! sequence of actions from this state have kept the robot clear for the next steps? It searches
+//! the action sequences depth first on copies of the world, movers included, so its answer is
+//! exact for the simulator.
 
 use nalgebra::{Isometry3, Point2, Point3};
 use rand::Rng;
@@ -63,6 +69,83 @@ impl WorldConfig {
     }
 }
 
+/// Most steps [`World::keeps_clear`] looks ahead (its search grows as actions^steps).
+pub const MAX_KEEP_CLEAR_STEPS: usize = 12;
+
+/// What the robot touched in a step that collided ([`StepReport::contact`]).
+///
+/// Within a collision sub-step the movers advance before the robot, so a head-on closing whose
+/// last sub-step gap the mover closes reads [`Contact::StruckByMover`]; a mover that moves away
+/// more slowly than the robot follows reads [`Contact::IntoMover`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Contact {
+    /// The robot's own motion took a footprint corner onto a wall.
+    Wall,
+    /// The robot's own motion took it onto a still obstacle (index into [`World::obstacles`]).
+    Obstacle {
+        /// Index of the obstacle.
+        index: usize,
+    },
+    /// The robot's own motion took it onto a moving obstacle.
+    IntoMover {
+        /// Index of the obstacle.
+        index: usize,
+    },
+    /// A moving obstacle's motion ran it into the robot.
+    StruckByMover {
+        /// Index of the obstacle.
+        index: usize,
+    },
+}
+
+impl Contact {
+    /// Lower-case name of the variant, without the index (`wall`, `obstacle`, `into_mover`,
+    /// `struck_by_mover`), as in CSV files.
+    #[must_use]
+    pub const fn kind_str(self) -> &'static str {
+        match self {
+            Self::Wall => "wall",
+            Self::Obstacle { .. } => "obstacle",
+            Self::IntoMover { .. } => "into_mover",
+            Self::StruckByMover { .. } => "struck_by_mover",
+        }
+    }
+}
+
+/// `wall`, or the kind and the obstacle index: `obstacle:3`, `into_mover:0`,
+/// `struck_by_mover:1` (the text [`Contact::parse`] reads back).
+impl std::fmt::Display for Contact {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Wall => f.write_str("wall"),
+            Self::Obstacle { index }
+            | Self::IntoMover { index }
+            | Self::StruckByMover { index } => {
+                write!(f, "{}:{index}", self.kind_str())
+            }
+        }
+    }
+}
+
+impl Contact {
+    /// Reads the text [`Contact`]'s `Display` writes; `None` when it is not such a text.
+    #[must_use]
+    pub fn parse(text: &str) -> Option<Self> {
+        if text == "wall" {
+            return Some(Self::Wall);
+        }
+        let (kind, index) = text.split_once(':')?;
+        let index = index.parse().ok()?;
+        match kind {
+            "obstacle" => Some(Self::Obstacle { index }),
+            "into_mover" => Some(Self::IntoMover { index }),
+            "struck_by_mover" => Some(Self::StruckByMover { index }),
+            _ => None,
+        }
+    }
+}
+
 /// Outcome of one [`World::step`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct StepReport {
@@ -70,6 +153,8 @@ pub struct StepReport {
     pub pose: Pose2,
     /// Whether the robot footprint touched an obstacle or wall during the step.
     pub collided: bool,
+    /// What it touched first (`Some` exactly when `collided`).
+    pub contact: Option<Contact>,
     /// Simulated time after the step (s).
     pub time_s: f64,
 }
@@ -180,15 +265,27 @@ impl World {
         let vel = BodyVelocity::from_wheels(&self.robot, wheels);
         let n = self.config.collision_substeps;
         let dt = self.config.control_period_s / n as f64;
-        let mut collided = false;
+        let mut contact = None;
         for _ in 0..n {
-            if self.advance_obstacles(dt) {
-                collided = true;
+            if let Some(index) = self.advance_movers(dt) {
+                contact = Some(Contact::StruckByMover { index });
                 break;
             }
             let next = integrate_unicycle(&self.pose, vel, dt);
-            if geometry::in_contact(&self.robot.footprint, &next, &self.room, &self.obstacles) {
-                collided = true;
+            let touch =
+                geometry::first_contact(&self.robot.footprint, &next, &self.room, &self.obstacles);
+            if let Some(touch) = touch {
+                contact = Some(match touch {
+                    geometry::Touch::Wall => Contact::Wall,
+                    geometry::Touch::Obstacle(index) => {
+                        let moving = self.obstacles.get(index).is_some_and(Obstacle::is_moving);
+                        if moving {
+                            Contact::IntoMover { index }
+                        } else {
+                            Contact::Obstacle { index }
+                        }
+                    }
+                });
                 break;
             }
             self.pose = next;
@@ -196,9 +293,41 @@ impl World {
         self.time_s += self.config.control_period_s;
         StepReport {
             pose: self.pose,
-            collided,
+            collided: contact.is_some(),
+            contact,
             time_s: self.time_s,
         }
+    }
+
+    /// Whether some sequence of `steps` actions drawn from `actions` keeps the robot clear of
+    /// contact in every one of its steps, from the current state (movers move as they would).
+    ///
+    /// A depth-first search over copies of the world, trying `actions` in order and stopping at
+    /// the first clear sequence: at most `actions.len()^steps` steps are simulated, fewer when
+    /// branches collide early or a clear one is found. `steps = 0` is `true`; no actions and
+    /// `steps > 0` is `false`. The world itself is not changed.
+    ///
+    /// # Errors
+    /// [`SimError::InvalidConfig`] for `steps` above [`MAX_KEEP_CLEAR_STEPS`].
+    pub fn keeps_clear(&self, actions: &[Action], steps: usize) -> Result<bool> {
+        if steps > MAX_KEEP_CLEAR_STEPS {
+            return Err(SimError::InvalidConfig {
+                field: "steps",
+                value: steps as f64,
+                reason: "keeps_clear looks at most MAX_KEEP_CLEAR_STEPS ahead",
+            });
+        }
+        Ok(self.keeps_clear_from(actions, steps))
+    }
+
+    fn keeps_clear_from(&self, actions: &[Action], steps: usize) -> bool {
+        if steps == 0 {
+            return true;
+        }
+        actions.iter().any(|&a| {
+            let mut next = self.clone();
+            !next.step(a).collided && next.keeps_clear_from(actions, steps - 1)
+        })
     }
 
     /// Moves every moving obstacle by `dt_s` in place, reflecting velocities on contact.
@@ -209,7 +338,13 @@ impl World {
     /// `collided` with the robot at its pose before the sub-step.
     #[must_use = "a mover that ran into the robot is a collision"]
     pub fn advance_obstacles(&mut self, dt_s: f64) -> bool {
-        let mut hit_robot = false;
+        self.advance_movers(dt_s).is_some()
+    }
+
+    /// [`World::advance_obstacles`], returning the index of the first mover that ran into the
+    /// robot.
+    fn advance_movers(&mut self, dt_s: f64) -> Option<usize> {
+        let mut hit_robot = None;
         for i in 0..self.obstacles.len() {
             let Some(o) = self.obstacles.get(i) else {
                 continue;
@@ -288,7 +423,9 @@ impl World {
                     }
                 }
             }
-            hit_robot |= hits_robot;
+            if hits_robot && hit_robot.is_none() {
+                hit_robot = Some(i);
+            }
         }
         hit_robot
     }

@@ -2,8 +2,9 @@
 
 use approx::assert_relative_eq;
 use gasnav_sim::{
-    Action, FastCaster, LidarConfig, LidarScan, Motion, Obstacle, ObstacleKind, Pose2, RobotModel,
-    Room, Scene, SceneConfig, SceneKind, World, WorldConfig,
+    Action, Contact, FastCaster, LidarConfig, LidarScan, MAX_KEEP_CLEAR_STEPS, Motion, Obstacle,
+    ObstacleKind, Pose2, RobotModel, Room, Scene, SceneConfig, SceneKind, SimError, World,
+    WorldConfig,
 };
 use nalgebra::{Point2, Vector2};
 use rand::SeedableRng;
@@ -43,8 +44,10 @@ fn driving_into_a_wall_collides_and_stops_at_the_last_free_pose() {
     let first = world.step(Action::Forward);
     assert!(!first.collided);
     assert_relative_eq!(first.pose.x_m, 1.8825, epsilon = 1e-12);
+    assert_eq!(first.contact, None);
     let second = world.step(Action::Forward);
     assert!(second.collided);
+    assert_eq!(second.contact, Some(Contact::Wall));
     // Sub-steps of 8.25 mm: the last free pose has the front edge within one sub-step of the wall.
     let front = second.pose.x_m + 0.038;
     assert!(
@@ -119,6 +122,7 @@ fn a_mover_that_runs_into_a_parked_robot_is_a_collision() {
     assert!(!world.step(Action::Stop).collided);
     let hit = world.step(Action::Stop);
     assert!(hit.collided);
+    assert_eq!(hit.contact, Some(Contact::StruckByMover { index: 0 }));
     assert_eq!(hit.pose, start);
     // The mover stops at its last pose clear of the robot, within one sub-step (7.5 mm) of it.
     let face = world.obstacles()[0].pose.x_m - 0.1;
@@ -127,6 +131,127 @@ fn a_mover_that_runs_into_a_parked_robot_is_a_collision() {
         "mover face at {face}"
     );
     assert!(!world.in_collision());
+}
+
+#[test]
+fn a_contact_names_what_the_robot_touched_and_who_moved() {
+    let robot = RobotModel::burger().unwrap();
+    let far = Obstacle::new_box(
+        ObstacleKind::WoodenBox,
+        Pose2::new(-1.5, -1.5, 0.0),
+        0.2,
+        0.2,
+        0.3,
+    )
+    .unwrap();
+    // A still box whose face is 0.162 m ahead of the front edge: the second forward step hits it.
+    let ahead = Obstacle::new_box(
+        ObstacleKind::WoodenBox,
+        Pose2::new(0.3, 0.0, 0.0),
+        0.2,
+        0.2,
+        0.3,
+    )
+    .unwrap();
+    let mut world = World::new(
+        robot.clone(),
+        empty_scene(Pose2::new(0.0, 0.0, 0.0), vec![far.clone(), ahead]),
+        WorldConfig::default(),
+    )
+    .unwrap();
+    assert_eq!(world.step(Action::Forward).contact, None);
+    assert_eq!(
+        world.step(Action::Forward).contact,
+        Some(Contact::Obstacle { index: 1 })
+    );
+    // The same box leaving at 0.05 m/s: the robot (0.165 m/s) catches it up and drives into it.
+    let leaving = moving_box(Pose2::new(0.3, 0.0, 0.0), Vector2::new(0.05, 0.0));
+    let mut world = World::new(
+        robot,
+        empty_scene(Pose2::new(0.0, 0.0, 0.0), vec![far, leaving]),
+        WorldConfig::default(),
+    )
+    .unwrap();
+    let contacts: Vec<_> = (0..4)
+        .map(|_| world.step(Action::Forward).contact)
+        .collect();
+    assert_eq!(contacts[..2], [None, None]);
+    assert_eq!(contacts[2], Some(Contact::IntoMover { index: 1 }));
+    assert_eq!(Contact::IntoMover { index: 1 }.kind_str(), "into_mover");
+    assert_eq!(
+        Contact::StruckByMover { index: 0 }.kind_str(),
+        "struck_by_mover"
+    );
+    for c in [
+        Contact::Wall,
+        Contact::Obstacle { index: 3 },
+        Contact::IntoMover { index: 0 },
+        Contact::StruckByMover { index: 12 },
+    ] {
+        assert_eq!(Contact::parse(&c.to_string()), Some(c));
+    }
+    assert_eq!(
+        Contact::StruckByMover { index: 12 }.to_string(),
+        "struck_by_mover:12"
+    );
+    for bad in [
+        "",
+        "obstacle",
+        "obstacle:",
+        "obstacle:-1",
+        "mover:1",
+        "wall:0",
+    ] {
+        assert_eq!(Contact::parse(bad), None, "{bad}");
+    }
+}
+
+#[test]
+fn keeps_clear_searches_action_sequences_without_changing_the_world() {
+    let robot = RobotModel::burger().unwrap();
+    // The wall setup above: one forward step is clear, two are not; stopping always is.
+    let wall = World::new(
+        robot.clone(),
+        empty_scene(Pose2::new(1.8, 0.0, 0.0), vec![]),
+        WorldConfig::default(),
+    )
+    .unwrap();
+    assert!(wall.keeps_clear(&[Action::Forward], 1).unwrap());
+    assert!(!wall.keeps_clear(&[Action::Forward], 2).unwrap());
+    assert!(wall.keeps_clear(&Action::ALL, 6).unwrap());
+    assert!(wall.keeps_clear(&[], 0).unwrap());
+    assert!(!wall.keeps_clear(&[], 1).unwrap());
+    assert!(matches!(
+        wall.keeps_clear(&Action::ALL, MAX_KEEP_CLEAR_STEPS + 1),
+        Err(SimError::InvalidConfig { field: "steps", .. })
+    ));
+    assert_eq!(wall.pose(), Pose2::new(1.8, 0.0, 0.0));
+    assert_eq!(wall.time_s(), 0.0);
+    // A wide mover closing head-on at 0.15 m/s: none of the paper's four actions escapes it
+    // (turns pivot about a wheel and swing the front into it), backing away does.
+    let wide = Obstacle::new_box(
+        ObstacleKind::Mover,
+        Pose2::new(0.4, 0.0, 0.0),
+        0.2,
+        0.8,
+        0.3,
+    )
+    .unwrap()
+    .with_motion(Motion::ConstantVelocity {
+        velocity_m_s: Vector2::new(-0.15, 0.0),
+    })
+    .unwrap();
+    let closing = World::new(
+        robot,
+        empty_scene(Pose2::new(0.0, 0.0, 0.0), vec![wide]),
+        WorldConfig::default(),
+    )
+    .unwrap();
+    let obstacles_before = closing.obstacles().to_vec();
+    assert!(!closing.keeps_clear(&Action::ALL, 4).unwrap());
+    let with_reverse = [Action::ALL.as_slice(), &[Action::Reverse]].concat();
+    assert!(closing.keeps_clear(&with_reverse, 4).unwrap());
+    assert_eq!(closing.obstacles(), obstacles_before.as_slice());
 }
 
 #[test]

@@ -346,6 +346,11 @@ impl GasSearchEnv {
             final_distance_m: self.info.distance_to_source_m,
             min_clearance_m: e.totals.min_clearance_m,
             goals_proposed: self.info.goals_proposed,
+            contact: if outcome == EpisodeOutcome::Collision {
+                self.info.contact
+            } else {
+                None
+            },
         })
     }
 
@@ -559,6 +564,7 @@ impl GasSearchEnv {
         self.info.episode_seed = seed;
         self.info.action = None;
         self.info.collided = false;
+        self.info.contact = None;
         self.info.reward = None;
         self.info.outcome = None;
         self.info.goals_proposed = 0;
@@ -605,6 +611,7 @@ impl GasSearchEnv {
         self.info.step += 1;
         self.info.action = Some(action);
         self.info.collided = report.collided;
+        self.info.contact = report.contact;
         self.info.goal_changed = false;
         self.update_pose_info();
         self.read_gas()?;

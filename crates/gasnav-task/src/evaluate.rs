@@ -4,8 +4,10 @@
 //! [`evaluation_seed(first_seed_index + s, e)`](crate::evaluation_seed), which never collides
 //! with a training seed (see [`crate::seeds`]). Seeds run in parallel (rayon, one environment
 //! and one policy per seed) or sequentially; the results are identical either way and sorted by
-//! (seed, episode).
+//! (seed, episode). With [`EvaluationConfig::audit_collisions`] every collision is also audited
+//! ([`crate::collision_audit`]).
 
+use crate::collision_audit::{CollisionRecord, EpisodeAuditor};
 use crate::config::TaskConfig;
 use crate::env::GasSearchEnv;
 use crate::error::{Result, TaskError};
@@ -27,6 +29,9 @@ pub struct EvaluationConfig {
     pub first_seed_index: u32,
     /// Run the seeds in parallel with rayon.
     pub parallel: bool,
+    /// Audit every collision ([`crate::collision_audit`]; slower: it copies the world every
+    /// step and searches action sequences at each collision).
+    pub audit_collisions: bool,
 }
 
 impl Default for EvaluationConfig {
@@ -37,6 +42,7 @@ impl Default for EvaluationConfig {
             episodes_per_seed: 100,
             first_seed_index: 0,
             parallel: true,
+            audit_collisions: false,
         }
     }
 }
@@ -48,6 +54,9 @@ pub struct Evaluation {
     pub episodes: Vec<EpisodeSummary>,
     /// SNR, CR, NT over the seeds.
     pub metrics: Metrics,
+    /// The audited collisions in episode order (empty unless
+    /// [`EvaluationConfig::audit_collisions`]).
+    pub collisions: Vec<CollisionRecord>,
 }
 
 /// Runs one episode from `seed` with `policy`, calling `observe` after the reset and after
@@ -78,24 +87,43 @@ pub fn run_episode(
         .ok_or(TaskError::NotReset)
 }
 
+/// The episodes of one seed and, when audited, their collisions.
+type SeedRun = (Vec<EpisodeSummary>, Vec<CollisionRecord>);
+
 fn run_seed(
     config: &TaskConfig,
     policy: &mut dyn Policy,
     seed_index: u32,
     episodes: u32,
-) -> Result<Vec<EpisodeSummary>> {
+    audit: bool,
+) -> Result<SeedRun> {
     let mut env = GasSearchEnv::new(config.clone())?;
-    (0..episodes)
-        .map(|e| {
-            run_episode(
-                &mut env,
-                policy,
-                evaluation_seed(seed_index, e),
-                (&config.name, seed_index, e),
-                &mut |_| {},
-            )
-        })
-        .collect()
+    let mut summaries = Vec::with_capacity(episodes as usize);
+    let mut records = Vec::new();
+    let mut auditor = EpisodeAuditor::new();
+    for e in 0..episodes {
+        let mut audit_error = None;
+        let summary = run_episode(
+            &mut env,
+            policy,
+            evaluation_seed(seed_index, e),
+            (&config.name, seed_index, e),
+            &mut |env| {
+                if audit
+                    && audit_error.is_none()
+                    && let Err(err) = auditor.observe(env)
+                {
+                    audit_error = Some(err);
+                }
+            },
+        )?;
+        if let Some(err) = audit_error {
+            return Err(err);
+        }
+        records.extend(auditor.take(&summary.preset, &summary.method, seed_index, e));
+        summaries.push(summary);
+    }
+    Ok((summaries, records))
 }
 
 /// Evaluates the policies made by `make_policy` (one per seed) on `config`.
@@ -126,24 +154,37 @@ where
         .map(|s| first.saturating_add(s))
         .collect();
     let done = std::sync::atomic::AtomicU32::new(0);
-    let one = |s: u32| -> Result<Vec<EpisodeSummary>> {
+    let one = |s: u32| -> Result<SeedRun> {
         let mut policy = make_policy()?;
-        let r = run_seed(config, &mut policy, s, evaluation.episodes_per_seed);
+        let r = run_seed(
+            config,
+            &mut policy,
+            s,
+            evaluation.episodes_per_seed,
+            evaluation.audit_collisions,
+        );
         progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
         r
     };
-    let per_seed: Vec<Result<Vec<EpisodeSummary>>> = if evaluation.parallel {
+    let per_seed: Vec<Result<SeedRun>> = if evaluation.parallel {
         seeds.par_iter().map(|&s| one(s)).collect()
     } else {
         seeds.iter().map(|&s| one(s)).collect()
     };
     let mut episodes = Vec::new();
+    let mut collisions = Vec::new();
     for r in per_seed {
-        episodes.extend(r?);
+        let (e, c) = r?;
+        episodes.extend(e);
+        collisions.extend(c);
     }
     let metrics = Metrics::from_episodes(&episodes).ok_or_else(|| TaskError::InvalidConfig {
         field: "evaluation",
         reason: "no episodes ran".into(),
     })?;
-    Ok(Evaluation { episodes, metrics })
+    Ok(Evaluation {
+        episodes,
+        metrics,
+        collisions,
+    })
 }

@@ -2,7 +2,7 @@
 
 use crate::metrics::EpisodeOutcome;
 use gasnav_reward::RewardTerms;
-use gasnav_sim::{Action, Pose2};
+use gasnav_sim::{Action, Contact, Pose2};
 use nalgebra::Point2;
 use serde::{Deserialize, Serialize};
 
@@ -34,6 +34,8 @@ pub struct StepInfo {
     pub clearance_m: f64,
     /// The step ended in contact with an obstacle or wall.
     pub collided: bool,
+    /// What the robot touched, and who moved (`Some` exactly when `collided`).
+    pub contact: Option<Contact>,
     /// Concentration C(t) at the robot centre.
     pub concentration: f64,
     /// The ring samples C_e(t).
@@ -64,6 +66,7 @@ impl StepInfo {
             pose: Pose2::new(0.0, 0.0, 0.0),
             clearance_m: f64::INFINITY,
             collided: false,
+            contact: None,
             concentration: 0.0,
             ring: Vec::new(),
             goal: Point2::origin(),

@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+pub mod collision_audit;
 mod config;
 mod env;
 mod episode_csv;
@@ -21,13 +22,20 @@ mod tradition;
 mod vec_env;
 mod vfh;
 
+pub use collision_audit::{
+    AUDIT_CLEAR_AFTER_STEPS, AUDIT_LOOKBACK_STEPS, COLLISION_CSV_HEADER, CollisionRecord,
+    EpisodeAuditor, collision_audit_table, collision_lead, collisions_to_csv, write_collisions_csv,
+};
 pub use config::{
     DEFAULT_GFOA_MIN_STEP_M, EpisodeConfig, GridModelConfig, GuidanceMode, ImageConfig,
     PATH_CELL_M, PATH_LOOKAHEAD_M, PlumeModelConfig, RewardDistance, RewardGoal,
     START_ESCAPE_STEPS, SensorNoiseConfig, TaskConfig, TaskGuidanceConfig,
 };
 pub use env::{GasSearchEnv, SeedRole};
-pub use episode_csv::{EPISODE_CSV_HEADER, episodes_from_csv, episodes_to_csv, write_episodes_csv};
+pub use episode_csv::{
+    EPISODE_CSV_HEADER, EPISODE_CSV_HEADER_WITHOUT_CONTACT, episodes_from_csv, episodes_to_csv,
+    write_episodes_csv,
+};
 pub use error::{Result, TaskError};
 pub use evaluate::{Evaluation, EvaluationConfig, evaluate, run_episode};
 pub use info::{RingReading, StepInfo};

@@ -6,6 +6,7 @@
 //! (sample standard deviation, `n - 1` in the denominator; 0 for a single seed). A seed without
 //! any success has no NT and does not enter NT's mean; when no seed has a success NT is `None`.
 
+use gasnav_sim::Contact;
 use serde::{Deserialize, Serialize};
 
 /// How an episode ended.
@@ -67,6 +68,10 @@ pub struct EpisodeSummary {
     pub min_clearance_m: f64,
     /// Number of local goals the expert proposed (including the one at reset).
     pub goals_proposed: u32,
+    /// What a collision touched, and who moved; `None` for other outcomes and in files written
+    /// before the column existed.
+    #[serde(default)]
+    pub contact: Option<Contact>,
 }
 
 /// A mean and a standard deviation over independent seeds.
@@ -200,6 +205,7 @@ mod tests {
             final_distance_m: 0.0,
             min_clearance_m: 0.0,
             goals_proposed: 1,
+            contact: None,
         }
     }
 

@@ -344,6 +344,7 @@ mod tests {
             final_distance_m: 0.1,
             min_clearance_m: 0.2,
             goals_proposed: 1,
+            contact: None,
         }
     }
 

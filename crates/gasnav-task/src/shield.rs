@@ -1271,6 +1271,7 @@ mod tests {
             episodes_per_seed: 16,
             first_seed_index: 7,
             parallel: false,
+            audit_collisions: false,
         };
         let collisions = |shielded: bool| {
             let vfh = config.vfh.clone();

@@ -98,6 +98,7 @@ mod tests {
                 final_distance_m: 0.0,
                 min_clearance_m: 0.0,
                 goals_proposed: 1,
+                contact: None,
             })
             .collect();
         Metrics::from_episodes(&eps).unwrap()
