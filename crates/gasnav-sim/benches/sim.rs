@@ -1,13 +1,15 @@
 //! Criterion benchmarks: LiDAR casters per full 16 x 1800 scan, clearance, world step, scene
-//! generation, the start escape check, the shortest-free-path field of the geodesic reward.
+//! generation, the start escape check, the shortest-free-path field of the geodesic reward, and
+//! `World::keeps_clear` (the collision audit's look-ahead).
 #![allow(clippy::unwrap_used, reason = "benchmark setup")]
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use gasnav_sim::{
-    Action, EscapeCheck, FastCaster, LidarCaster, LidarConfig, LidarScan, Obstacle, ObstacleKind,
-    OccupancyGrid, ParryCaster, PathField, Pose2, RobotModel, Room, Scene, SceneConfig, World,
-    WorldConfig, scan_with,
+    Action, EscapeCheck, FastCaster, LidarCaster, LidarConfig, LidarScan, Motion, Obstacle,
+    ObstacleKind, OccupancyGrid, ParryCaster, PathField, Pose2, RobotModel, Room, Scene,
+    SceneConfig, SceneKind, World, WorldConfig, scan_with,
 };
+use nalgebra::{Point2, Vector2};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
@@ -98,6 +100,43 @@ fn queries(c: &mut Criterion) {
             w.step(black_box(Action::Stop))
         });
     });
+}
+
+/// `keeps_clear` at the collision audit's shortest and longest look-aheads (3 and 7 steps):
+/// from S_d's start (a clear sequence is found early) and in front of a wide box closing at
+/// 0.15 m/s, where the four actions are doomed and every sequence is searched to its collision.
+fn keeps_clear(c: &mut Criterion) {
+    let robot = RobotModel::burger().unwrap();
+    let dyn_scene = Scene::generate(&SceneConfig::dynamic(), 1).unwrap();
+    let start = World::new(robot.clone(), dyn_scene, WorldConfig::default()).unwrap();
+    let wide = Obstacle::new_box(
+        ObstacleKind::Mover,
+        Pose2::new(0.35, 0.0, 0.0),
+        0.2,
+        0.8,
+        0.3,
+    )
+    .unwrap()
+    .with_motion(Motion::ConstantVelocity {
+        velocity_m_s: Vector2::new(-0.15, 0.0),
+    })
+    .unwrap();
+    let doomed_scene = Scene {
+        kind: SceneKind::Dynamic,
+        room: Room::new(4.0, 4.0, 2.5).unwrap(),
+        obstacles: vec![wide],
+        start: Pose2::new(0.0, 0.0, 0.0),
+        source: Point2::new(1.5, 1.5),
+    };
+    let doomed = World::new(robot, doomed_scene, WorldConfig::default()).unwrap();
+    assert!(!doomed.keeps_clear(&Action::ALL, 3).unwrap());
+    for (name, world) in [("dynamic_start", &start), ("doomed", &doomed)] {
+        for steps in [3, 7] {
+            c.bench_function(&format!("keeps_clear/{name}_{steps}_four"), |b| {
+                b.iter(|| world.keeps_clear(black_box(&Action::ALL), steps).unwrap());
+            });
+        }
+    }
 }
 
 fn generation(c: &mut Criterion) {
@@ -250,6 +289,13 @@ fn cpu_per_call(mut f: impl FnMut()) -> Option<(f64, u32)> {
 }
 
 criterion_group!(
-    benches, cpu_probe, casters, queries, generation, escape, path_field
+    benches,
+    cpu_probe,
+    casters,
+    queries,
+    keeps_clear,
+    generation,
+    escape,
+    path_field
 );
 criterion_main!(benches);
