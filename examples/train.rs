@@ -954,16 +954,19 @@ fn truncate_csv(path: &Path, header: &str, keep: impl Fn(u64) -> bool) -> Result
     std::fs::write(path, out).with_context(|| format!("writing {}", path.display()))
 }
 
-/// The last `wall_s` cell of a metrics CSV (0 when there is none).
+/// The `wall_s` cell of the last row of a metrics CSV, found by its header (0 when there is
+/// none).
 fn last_wall_s(path: &Path) -> f64 {
-    std::fs::read_to_string(path)
-        .ok()
-        .and_then(|t| {
-            t.lines()
-                .skip(1)
-                .last()
-                .and_then(|l| l.rsplit(',').next().and_then(|c| c.parse().ok()))
-        })
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return 0.0;
+    };
+    let mut lines = text.lines();
+    let column = lines
+        .next()
+        .and_then(|h| h.split(',').position(|c| c == "wall_s"));
+    column
+        .zip(lines.last())
+        .and_then(|(i, row)| row.split(',').nth(i).and_then(|c| c.parse().ok()))
         .unwrap_or(0.0)
 }
 

@@ -43,6 +43,21 @@ pub enum ObstacleKind {
     Mover,
 }
 
+impl ObstacleKind {
+    /// Lower-case name (`wooden_box`, `cardboard_box`, `oil_drum`, `wall`, `mover`), as in CSV
+    /// files.
+    #[must_use]
+    pub const fn as_str(self) -> &'static str {
+        match self {
+            Self::WoodenBox => "wooden_box",
+            Self::CardboardBox => "cardboard_box",
+            Self::OilDrum => "oil_drum",
+            Self::Wall => "wall",
+            Self::Mover => "mover",
+        }
+    }
+}
+
 /// How an obstacle moves.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Motion {
@@ -499,6 +514,20 @@ mod tests {
             })
             .is_err()
         );
+    }
+
+    #[test]
+    fn kind_names_are_distinct() {
+        let kinds = [
+            ObstacleKind::WoodenBox,
+            ObstacleKind::CardboardBox,
+            ObstacleKind::OilDrum,
+            ObstacleKind::Wall,
+            ObstacleKind::Mover,
+        ];
+        let names: std::collections::HashSet<&str> = kinds.iter().map(|k| k.as_str()).collect();
+        assert_eq!(names.len(), kinds.len());
+        assert_eq!(ObstacleKind::OilDrum.as_str(), "oil_drum");
     }
 
     #[test]

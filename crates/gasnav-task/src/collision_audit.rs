@@ -26,7 +26,7 @@
 use crate::env::GasSearchEnv;
 use crate::error::{Result, TaskError};
 use crate::metrics::EpisodeOutcome;
-use gasnav_sim::{Action, BodyVelocity, Contact, World};
+use gasnav_sim::{Action, BodyVelocity, Contact, ObstacleKind, World};
 use nalgebra::Vector2;
 use std::collections::VecDeque;
 use std::fmt::Write as _;
@@ -68,6 +68,8 @@ pub struct CollisionRecord {
     pub action: Action,
     /// What the robot touched, and who moved.
     pub contact: Contact,
+    /// What kind of obstacle it touched (`None` for a wall of the room).
+    pub obstacle_kind: Option<ObstacleKind>,
     /// The robot base's speed towards what it touched at the start of the step, m/s.
     pub robot_closing_m_s: f64,
     /// The touched mover's speed towards the robot then, m/s (0 for still bodies and walls).
@@ -179,9 +181,17 @@ impl EpisodeAuditor {
                 });
             };
             let history = self.history.make_contiguous();
-            let (robot_closing_m_s, mover_closing_m_s) = history
-                .last()
-                .map_or((0.0, 0.0), |w| closing_speeds(w, action, contact));
+            let before = history.last();
+            let (robot_closing_m_s, mover_closing_m_s) =
+                before.map_or((0.0, 0.0), |w| closing_speeds(w, action, contact));
+            let obstacle_kind = match contact {
+                Contact::Wall => None,
+                Contact::Obstacle { index }
+                | Contact::IntoMover { index }
+                | Contact::StruckByMover { index } => before
+                    .and_then(|w| w.obstacles().get(index))
+                    .map(|o| o.kind),
+            };
             self.record = Some(CollisionRecord {
                 preset: String::new(),
                 method: String::new(),
@@ -190,6 +200,7 @@ impl EpisodeAuditor {
                 step: info.step,
                 action,
                 contact,
+                obstacle_kind,
                 robot_closing_m_s,
                 mover_closing_m_s,
                 lead_four: collision_lead(history, &Action::ALL)?,
@@ -223,7 +234,7 @@ impl EpisodeAuditor {
 }
 
 /// The header line of [`collisions_to_csv`] (without the line break).
-pub const COLLISION_CSV_HEADER: &str = "preset,method,seed_index,episode,step,action,contact,robot_closing_m_s,mover_closing_m_s,lead_four,lead_with_reverse";
+pub const COLLISION_CSV_HEADER: &str = "preset,method,seed_index,episode,step,action,contact,obstacle_kind,robot_closing_m_s,mover_closing_m_s,lead_four,lead_with_reverse";
 
 /// Renders `records` as CSV: [`COLLISION_CSV_HEADER`], then one line per record; a lead of
 /// `None` is an empty field.
@@ -236,7 +247,7 @@ pub fn collisions_to_csv(records: &[CollisionRecord]) -> String {
     for r in records {
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
             r.preset,
             r.method,
             r.seed_index,
@@ -244,6 +255,7 @@ pub fn collisions_to_csv(records: &[CollisionRecord]) -> String {
             r.step,
             r.action.as_str(),
             r.contact,
+            r.obstacle_kind.map_or("", ObstacleKind::as_str),
             r.robot_closing_m_s,
             r.mover_closing_m_s,
             lead(r.lead_four),
@@ -455,6 +467,10 @@ mod tests {
             step: 3,
             action: Action::TurnLeft,
             contact,
+            obstacle_kind: match contact {
+                Contact::Wall => None,
+                _ => Some(ObstacleKind::Mover),
+            },
             robot_closing_m_s: closing.0,
             mover_closing_m_s: closing.1,
             lead_four: leads.0,
@@ -488,7 +504,10 @@ mod tests {
         let csv = collisions_to_csv(&rs);
         let lines: Vec<&str> = csv.lines().collect();
         assert_eq!(lines[0], COLLISION_CSV_HEADER);
-        assert_eq!(lines[2], "a,m,1,2,3,turn_left,struck_by_mover:0,0,0.1,,1");
+        assert_eq!(
+            lines[2],
+            "a,m,1,2,3,turn_left,struck_by_mover:0,mover,0,0.1,,1"
+        );
         assert_eq!(lines.len(), 5);
         let table = collision_audit_table(&rs);
         let rows: Vec<&str> = table.lines().collect();
@@ -541,6 +560,8 @@ mod tests {
                 (r.preset.as_str(), r.method.as_str()),
                 ("sd-4x4-10", "greedy")
             );
+            let kind = (r.contact != Contact::Wall).then_some(ObstacleKind::Mover);
+            assert_eq!(r.obstacle_kind, kind, "S_d has movers only");
             // A reverse never hurts: the four actions' sequences are among the five's.
             assert!(r.lead_with_reverse.unwrap_or(u32::MAX) <= r.lead_four.unwrap_or(u32::MAX));
         }
