@@ -22,12 +22,19 @@
 //! to the touched body's centre (to a wall: along the nearest wall's outward normal): the
 //! robot's base ([`Action`]'s body velocity) and the mover's ([`gasnav_sim::Obstacle::velocity_m_s`]).
 //! The table counts a side as closing above [`CLOSING_M_S`].
+//!
+//! Blind collisions: the record counts the returns of the last scan before the colliding step
+//! (the scan the policy decided on) that lie on the touched obstacle, within
+//! [`RETURN_ON_OBSTACLE_M`] of its footprint and below its top. The VLP-16's lowest beam
+//! points 15 degrees down from 0.18 m, so a box lower than the LiDAR drops out of the scan as
+//! the robot closes in (a 0.1 m box within about 0.3 m): a collision with no return on its
+//! obstacle is one the policy could not see at that moment.
 
 use crate::env::GasSearchEnv;
 use crate::error::{Result, TaskError};
 use crate::metrics::EpisodeOutcome;
-use gasnav_sim::{Action, BodyVelocity, Contact, ObstacleKind, World};
-use nalgebra::Vector2;
+use gasnav_sim::{Action, BodyVelocity, Contact, Obstacle, ObstacleKind, World};
+use nalgebra::{Isometry3, Point2, Point3, Vector2};
 use std::collections::VecDeque;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -41,6 +48,10 @@ pub const AUDIT_CLEAR_AFTER_STEPS: usize = 2;
 /// A closing speed above this counts as closing in [`collision_audit_table`] (m/s; the slowest
 /// S_d mover drives at 0.05 m/s, a pivoting robot's base at 0.041 m/s).
 pub const CLOSING_M_S: f64 = 0.01;
+
+/// A return this close to an obstacle's footprint (and not above its top by more) lies on it
+/// (m; the casters' hits are exact to rounding).
+pub const RETURN_ON_OBSTACLE_M: f64 = 0.02;
 
 /// The paper's four actions plus [`Action::Reverse`], in the order the audit tries them.
 const WITH_REVERSE: [Action; 5] = [
@@ -70,6 +81,9 @@ pub struct CollisionRecord {
     pub contact: Contact,
     /// What kind of obstacle it touched (`None` for a wall of the room).
     pub obstacle_kind: Option<ObstacleKind>,
+    /// Returns of the last scan before the step on the touched obstacle (module docs; `None`
+    /// for a wall of the room).
+    pub returns_on_obstacle: Option<u32>,
     /// The robot base's speed towards what it touched at the start of the step, m/s.
     pub robot_closing_m_s: f64,
     /// The touched mover's speed towards the robot then, m/s (0 for still bodies and walls).
@@ -142,10 +156,32 @@ pub fn closing_speeds(world: &World, action: Action, contact: Contact) -> (f64, 
     (v_robot.dot(&normal), -v_body.dot(&normal))
 }
 
+/// How many of `points` (`velodyne` frame, LiDAR at `map_from_velodyne`) lie on `obstacle`:
+/// above the floor, at most [`RETURN_ON_OBSTACLE_M`] above its top and from its footprint.
+#[must_use]
+pub fn returns_on(
+    points: &[Point3<f32>],
+    map_from_velodyne: &Isometry3<f64>,
+    obstacle: &Obstacle,
+) -> u32 {
+    let on = points
+        .iter()
+        .map(|p| map_from_velodyne * p.cast::<f64>())
+        .filter(|p| {
+            p.z > RETURN_ON_OBSTACLE_M
+                && p.z <= obstacle.height_m + RETURN_ON_OBSTACLE_M
+                && obstacle.signed_distance_m(&Point2::new(p.x, p.y)) <= RETURN_ON_OBSTACLE_M
+        })
+        .count();
+    u32::try_from(on).unwrap_or(u32::MAX)
+}
+
 /// Watches one episode step by step and audits its collision ([`EpisodeAuditor::observe`]).
 #[derive(Debug, Default)]
 pub struct EpisodeAuditor {
     history: VecDeque<World>,
+    /// The latest scan's points (`velodyne` frame), the scan of the state `history` ends with.
+    scan: Vec<Point3<f32>>,
     record: Option<CollisionRecord>,
 }
 
@@ -159,6 +195,7 @@ impl EpisodeAuditor {
     /// Forgets the states and the record of the previous episode.
     pub fn clear(&mut self) {
         self.history.clear();
+        self.scan.clear();
         self.record = None;
     }
 
@@ -184,14 +221,17 @@ impl EpisodeAuditor {
             let before = history.last();
             let (robot_closing_m_s, mover_closing_m_s) =
                 before.map_or((0.0, 0.0), |w| closing_speeds(w, action, contact));
-            let obstacle_kind = match contact {
+            let touched = match contact {
                 Contact::Wall => None,
                 Contact::Obstacle { index }
                 | Contact::IntoMover { index }
-                | Contact::StruckByMover { index } => before
-                    .and_then(|w| w.obstacles().get(index))
-                    .map(|o| o.kind),
+                | Contact::StruckByMover { index } => {
+                    before.and_then(|w| w.obstacles().get(index).map(|o| (w, o)))
+                }
             };
+            let obstacle_kind = touched.map(|(_, o)| o.kind);
+            let returns_on_obstacle =
+                touched.map(|(w, o)| returns_on(&self.scan, &w.map_from_velodyne(), o));
             self.record = Some(CollisionRecord {
                 preset: String::new(),
                 method: String::new(),
@@ -201,6 +241,7 @@ impl EpisodeAuditor {
                 action,
                 contact,
                 obstacle_kind,
+                returns_on_obstacle,
                 robot_closing_m_s,
                 mover_closing_m_s,
                 lead_four: collision_lead(history, &Action::ALL)?,
@@ -213,6 +254,8 @@ impl EpisodeAuditor {
             self.history.pop_front();
         }
         self.history.push_back(world.clone());
+        self.scan.clear();
+        self.scan.extend_from_slice(env.scan_points());
         Ok(())
     }
 
@@ -234,7 +277,7 @@ impl EpisodeAuditor {
 }
 
 /// The header line of [`collisions_to_csv`] (without the line break).
-pub const COLLISION_CSV_HEADER: &str = "preset,method,seed_index,episode,step,action,contact,obstacle_kind,robot_closing_m_s,mover_closing_m_s,lead_four,lead_with_reverse";
+pub const COLLISION_CSV_HEADER: &str = "preset,method,seed_index,episode,step,action,contact,obstacle_kind,returns_on_obstacle,robot_closing_m_s,mover_closing_m_s,lead_four,lead_with_reverse";
 
 /// Renders `records` as CSV: [`COLLISION_CSV_HEADER`], then one line per record; a lead of
 /// `None` is an empty field.
@@ -247,7 +290,7 @@ pub fn collisions_to_csv(records: &[CollisionRecord]) -> String {
     for r in records {
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.preset,
             r.method,
             r.seed_index,
@@ -256,6 +299,9 @@ pub fn collisions_to_csv(records: &[CollisionRecord]) -> String {
             r.action.as_str(),
             r.contact,
             r.obstacle_kind.map_or("", ObstacleKind::as_str),
+            r.returns_on_obstacle
+                .map(|n| n.to_string())
+                .unwrap_or_default(),
             r.robot_closing_m_s,
             r.mover_closing_m_s,
             lead(r.lead_four),
@@ -277,7 +323,7 @@ pub fn write_collisions_csv(path: &Path, records: &[CollisionRecord]) -> Result<
 }
 
 /// A markdown table of `records` per (preset, method), in first-seen order: collisions by
-/// contact; those with a mover by who was closing (both, the robot only, the mover only or
+/// contact; how many touched an obstacle with no return on it in the last scan (blind); those with a mover by who was closing (both, the robot only, the mover only or
 /// neither, above [`CLOSING_M_S`]); and how many had lead 0, 1, ... [`AUDIT_LOOKBACK_STEPS`] or none, with the
 /// four actions and with [`Action::Reverse`] added.
 #[must_use]
@@ -292,7 +338,7 @@ pub fn collision_audit_table(records: &[CollisionRecord]) -> String {
     }
     let leads: Vec<String> = (0..=AUDIT_LOOKBACK_STEPS).map(|j| j.to_string()).collect();
     let mut out = format!(
-        "| preset | method | collisions | wall | obstacle | into mover | struck by mover | mover closings: both / robot / mover / neither | lead (four): {} / none | lead (with reverse): {} / none |\n|---|---|---|---|---|---|---|---|---|---|\n",
+        "| preset | method | collisions | wall | obstacle | into mover | struck by mover | blind | mover closings: both / robot / mover / neither | lead (four): {} / none | lead (with reverse): {} / none |\n|---|---|---|---|---|---|---|---|---|---|---|\n",
         leads.join(" / "),
         leads.join(" / ")
     );
@@ -307,6 +353,10 @@ pub fn collision_audit_table(records: &[CollisionRecord]) -> String {
                     .to_string()
             })
             .collect();
+        let blind = rs
+            .iter()
+            .filter(|r| r.returns_on_obstacle == Some(0))
+            .count();
         let movers: Vec<&&CollisionRecord> = rs
             .iter()
             .filter(|r| {
@@ -350,7 +400,7 @@ pub fn collision_audit_table(records: &[CollisionRecord]) -> String {
         };
         let _ = writeln!(
             out,
-            "| {preset} | {method} | {} | {} | {closings} | {} | {} |",
+            "| {preset} | {method} | {} | {} | {blind} | {closings} | {} | {} |",
             rs.len(),
             by_kind.join(" | "),
             histogram(|r| r.lead_four),
@@ -453,6 +503,38 @@ mod tests {
         assert!((v_robot - 0.165).abs() < 1e-9, "{v_robot}");
     }
 
+    #[test]
+    fn a_low_box_close_in_front_has_no_return_and_a_tall_one_has() {
+        use gasnav_sim::{FastCaster, LidarConfig, LidarScan};
+        use rand::SeedableRng;
+        let count = |height: f64, x: f64| {
+            let b = Obstacle::new_box(
+                ObstacleKind::CardboardBox,
+                Pose2::new(x, 0.0, 0.0),
+                0.15,
+                0.3,
+                height,
+            )
+            .unwrap();
+            let w = world(vec![b.clone()]);
+            let config = LidarConfig {
+                columns: 360,
+                ..LidarConfig::default()
+            };
+            let mut scan = LidarScan::new(&config).unwrap();
+            let mut caster = FastCaster::new();
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0);
+            let points = w.scan(&mut caster, &mut scan, &mut rng).unwrap().to_vec();
+            returns_on(&points, &w.map_from_velodyne(), &b)
+        };
+        // Faces 0.1 and 0.25 m ahead of the LiDAR (at x = -0.032): the lowest beam (15 degrees
+        // down from 0.18 m) is still 0.11 m above the floor at the far face, over a 0.1 m box.
+        assert_eq!(count(0.1, 0.143), 0);
+        assert!(count(0.4, 0.143) > 10);
+        // Farther away the same low box is seen.
+        assert!(count(0.1, 1.0) > 0);
+    }
+
     fn record(
         preset: &str,
         contact: Contact,
@@ -470,6 +552,11 @@ mod tests {
             obstacle_kind: match contact {
                 Contact::Wall => None,
                 _ => Some(ObstacleKind::Mover),
+            },
+            returns_on_obstacle: match contact {
+                Contact::Wall => None,
+                Contact::IntoMover { .. } => Some(0),
+                _ => Some(7),
             },
             robot_closing_m_s: closing.0,
             mover_closing_m_s: closing.1,
@@ -506,7 +593,7 @@ mod tests {
         assert_eq!(lines[0], COLLISION_CSV_HEADER);
         assert_eq!(
             lines[2],
-            "a,m,1,2,3,turn_left,struck_by_mover:0,mover,0,0.1,,1"
+            "a,m,1,2,3,turn_left,struck_by_mover:0,mover,7,0,0.1,,1"
         );
         assert_eq!(lines.len(), 5);
         let table = collision_audit_table(&rs);
@@ -514,11 +601,11 @@ mod tests {
         assert_eq!(rows.len(), 4, "{table}");
         assert_eq!(
             rows[2],
-            "| a | m | 3 | 0 | 0 | 1 | 2 | 1 / 1 / 1 / 0 | 1 / 0 / 1 / 0 / 0 / 1 | 2 / 1 / 0 / 0 / 0 / 0 |"
+            "| a | m | 3 | 0 | 0 | 1 | 2 | 1 | 1 / 1 / 1 / 0 | 1 / 0 / 1 / 0 / 0 / 1 | 2 / 1 / 0 / 0 / 0 / 0 |"
         );
         assert_eq!(
             rows[3],
-            "| b | m | 1 | 1 | 0 | 0 | 0 | 0 / 0 / 0 / 0 | 1 / 0 / 0 / 0 / 0 / 0 | 1 / 0 / 0 / 0 / 0 / 0 |"
+            "| b | m | 1 | 1 | 0 | 0 | 0 | 0 | 0 / 0 / 0 / 0 | 1 / 0 / 0 / 0 / 0 / 0 | 1 / 0 / 0 / 0 / 0 / 0 |"
         );
     }
 
@@ -562,6 +649,7 @@ mod tests {
             );
             let kind = (r.contact != Contact::Wall).then_some(ObstacleKind::Mover);
             assert_eq!(r.obstacle_kind, kind, "S_d has movers only");
+            assert_eq!(r.returns_on_obstacle.is_some(), kind.is_some());
             // A reverse never hurts: the four actions' sequences are among the five's.
             assert!(r.lead_with_reverse.unwrap_or(u32::MAX) <= r.lead_four.unwrap_or(u32::MAX));
         }
