@@ -81,6 +81,8 @@ pub struct CollisionRecord {
     pub contact: Contact,
     /// What kind of obstacle it touched (`None` for a wall of the room).
     pub obstacle_kind: Option<ObstacleKind>,
+    /// The touched obstacle's height, m (`None` for a wall of the room).
+    pub obstacle_height_m: Option<f64>,
     /// Returns of the last scan before the step on the touched obstacle (module docs; `None`
     /// for a wall of the room).
     pub returns_on_obstacle: Option<u32>,
@@ -230,6 +232,7 @@ impl EpisodeAuditor {
                 }
             };
             let obstacle_kind = touched.map(|(_, o)| o.kind);
+            let obstacle_height_m = touched.map(|(_, o)| o.height_m);
             let returns_on_obstacle =
                 touched.map(|(w, o)| returns_on(&self.scan, &w.map_from_velodyne(), o));
             self.record = Some(CollisionRecord {
@@ -241,6 +244,7 @@ impl EpisodeAuditor {
                 action,
                 contact,
                 obstacle_kind,
+                obstacle_height_m,
                 returns_on_obstacle,
                 robot_closing_m_s,
                 mover_closing_m_s,
@@ -277,7 +281,7 @@ impl EpisodeAuditor {
 }
 
 /// The header line of [`collisions_to_csv`] (without the line break).
-pub const COLLISION_CSV_HEADER: &str = "preset,method,seed_index,episode,step,action,contact,obstacle_kind,returns_on_obstacle,robot_closing_m_s,mover_closing_m_s,lead_four,lead_with_reverse";
+pub const COLLISION_CSV_HEADER: &str = "preset,method,seed_index,episode,step,action,contact,obstacle_kind,obstacle_height_m,returns_on_obstacle,robot_closing_m_s,mover_closing_m_s,lead_four,lead_with_reverse";
 
 /// Renders `records` as CSV: [`COLLISION_CSV_HEADER`], then one line per record; a lead of
 /// `None` is an empty field.
@@ -290,7 +294,7 @@ pub fn collisions_to_csv(records: &[CollisionRecord]) -> String {
     for r in records {
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.preset,
             r.method,
             r.seed_index,
@@ -299,6 +303,9 @@ pub fn collisions_to_csv(records: &[CollisionRecord]) -> String {
             r.action.as_str(),
             r.contact,
             r.obstacle_kind.map_or("", ObstacleKind::as_str),
+            r.obstacle_height_m
+                .map(|h| h.to_string())
+                .unwrap_or_default(),
             r.returns_on_obstacle
                 .map(|n| n.to_string())
                 .unwrap_or_default(),
@@ -553,6 +560,7 @@ mod tests {
                 Contact::Wall => None,
                 _ => Some(ObstacleKind::Mover),
             },
+            obstacle_height_m: (contact != Contact::Wall).then_some(0.3),
             returns_on_obstacle: match contact {
                 Contact::Wall => None,
                 Contact::IntoMover { .. } => Some(0),
@@ -593,7 +601,7 @@ mod tests {
         assert_eq!(lines[0], COLLISION_CSV_HEADER);
         assert_eq!(
             lines[2],
-            "a,m,1,2,3,turn_left,struck_by_mover:0,mover,7,0,0.1,,1"
+            "a,m,1,2,3,turn_left,struck_by_mover:0,mover,0.3,7,0,0.1,,1"
         );
         assert_eq!(lines.len(), 5);
         let table = collision_audit_table(&rs);

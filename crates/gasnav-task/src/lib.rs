@@ -23,8 +23,9 @@ mod vec_env;
 mod vfh;
 
 pub use collision_audit::{
-    AUDIT_CLEAR_AFTER_STEPS, AUDIT_LOOKBACK_STEPS, COLLISION_CSV_HEADER, CollisionRecord,
-    EpisodeAuditor, collision_audit_table, collision_lead, collisions_to_csv, write_collisions_csv,
+    AUDIT_CLEAR_AFTER_STEPS, AUDIT_LOOKBACK_STEPS, CLOSING_M_S, COLLISION_CSV_HEADER,
+    CollisionRecord, EpisodeAuditor, RETURN_ON_OBSTACLE_M, closing_speeds, collision_audit_table,
+    collision_lead, collisions_to_csv, returns_on, write_collisions_csv,
 };
 pub use config::{
     DEFAULT_GFOA_MIN_STEP_M, EpisodeConfig, GridModelConfig, GuidanceMode, ImageConfig,
