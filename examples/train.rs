@@ -11,8 +11,9 @@
 //! expert of `configs/train-pooled-expert-raw.toml`, and a `[phase1_expert]` table replaces the
 //! oracle in phase 1, e.g. the goal 1 m toward the source of `configs/train-ahead-ours.toml`
 //! (neither is in the paper). `--obstacles-min`/`--obstacles-max` draw each training scene's
-//! box count from a range, and `--movers N` makes N of its boxes move as S_d's do, from the
-//! first episode (training mixes, not in the paper).
+//! box count from a range, `--movers N` makes N of its boxes move as S_d's do, from the
+//! first episode, and `--box-heights MIN,MAX` draws its still boxes' heights from a range
+//! (training mixes, not in the paper).
 //!
 //! ```sh
 //! # the default run (1500 + 500 episodes, default network) into out/train:
@@ -142,6 +143,10 @@ struct TrainConfig {
     /// first episode, in every phase on the training preset. Not applied to the dynamic preset,
     /// whose obstacles all move. 0 = still rooms, the paper.
     movers: usize,
+    /// Heights of the training preset's still boxes, drawn uniformly from `[min, max]` m in
+    /// every phase (gasnav-sim's `SceneConfig::box_height_range_m`; S_r only, not the dynamic
+    /// preset; not in the paper). `None` = the paper's 0.3 m boxes.
+    box_heights_m: Option<[f64; 2]>,
     /// Phase 1 episodes: oracle guidance (the paper: 1500).
     phase1_episodes: u64,
     /// Phase 2 episodes: GFOA guidance (the paper: 500).
@@ -236,6 +241,7 @@ impl Default for TrainConfig {
             obstacles_min: None,
             obstacles_max: None,
             movers: 0,
+            box_heights_m: None,
             phase1_episodes: 1500,
             phase2_episodes: 500,
             dynamic_episodes: 0,
@@ -318,6 +324,10 @@ struct Args {
     /// How many of each training scene's obstacles move like S_d's movers (default 0).
     #[arg(long, value_name = "N")]
     movers: Option<usize>,
+    /// Heights of the training preset's still boxes, drawn uniformly from MIN..=MAX m (S_r
+    /// only; default: the paper's 0.3 m).
+    #[arg(long, value_name = "MIN,MAX", value_delimiter = ',')]
+    box_heights: Option<Vec<f64>>,
     /// Master seed of the learner (network init, sampling).
     #[arg(long)]
     seed: Option<u64>,
@@ -490,6 +500,12 @@ impl Args {
         set!(self.final_dynamic_every => c.final_dynamic_every);
         set!(self.preset => c.preset);
         set!(self.movers => c.movers);
+        if let Some(h) = &self.box_heights {
+            let [lo, hi] = h.as_slice() else {
+                bail!("--box-heights takes MIN,MAX");
+            };
+            c.box_heights_m = Some([*lo, *hi]);
+        }
         set!(self.run => c.run);
         set!(self.eval_every => c.eval_every_episodes);
         set!(self.eval_seeds => c.eval_seeds);
@@ -625,10 +641,10 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
     }
     train.scene.obstacle_count_max = c.obstacles_max;
     train.scene.mover_count = c.movers;
-    train
-        .scene
-        .validate()
-        .context("the training scenes' obstacles (obstacles_min / obstacles_max / movers)")?;
+    train.scene.box_height_range_m = c.box_heights_m;
+    train.scene.validate().context(
+        "the training scenes' obstacles (obstacles_min / obstacles_max / movers / box_heights_m)",
+    )?;
     if let Some(max) = c.obstacles_max {
         train.name = format!(
             "{} ({}..={max} obstacles)",
@@ -637,6 +653,9 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
     }
     if c.movers > 0 {
         train.name = format!("{} ({} moving)", train.name, c.movers);
+    }
+    if let Some([lo, hi]) = c.box_heights_m {
+        train.name = format!("{} ({lo}..={hi} m tall)", train.name);
     }
     let dynamic = Preset::by_name(&c.dynamic_preset)?.config(TableMode::GasSearch);
     let list = match c.method {

@@ -8,9 +8,10 @@
 //! apart, and are accepted only if a 4-connected free path joins them. Every loop is bounded:
 //! a request that cannot be met (e.g. 400 boxes in 4 x 4 m) returns [`SimError::SceneGeneration`].
 //!
-//! Beyond the paper, two training mixes: a range of obstacle counts
-//! ([`SceneConfig::obstacle_count_max`]) and S_d's movers among the still obstacles of the other
-//! families ([`SceneConfig::mover_count`]).
+//! Beyond the paper, three training mixes: a range of obstacle counts
+//! ([`SceneConfig::obstacle_count_max`]), S_d's movers among the still obstacles of the other
+//! families ([`SceneConfig::mover_count`]) and S_r boxes of random heights
+//! ([`SceneConfig::box_height_range_m`]).
 
 use nalgebra::{Point2, Vector2};
 use rand::{Rng, SeedableRng};
@@ -61,6 +62,10 @@ pub struct SceneConfig {
     /// At most `obstacle_count`; ignored by [`SceneKind::Dynamic`], whose obstacles all move.
     /// 0 (the paper's scenes) draws nothing, so still scenes do not change.
     pub mover_count: usize,
+    /// S_r's still boxes draw their height uniformly from `[min, max]` (m; a training mix, not
+    /// in the paper). `None` (the paper's scenes) keeps the 0.3 m box and draws nothing, so
+    /// scenes do not change. Ignored by the other families and by movers.
+    pub box_height_range_m: Option<[f64; 2]>,
     /// Whether boxes get a uniformly random yaw (otherwise axis-aligned).
     pub random_yaw: bool,
     /// Minimum footprint gap between obstacles (m).
@@ -98,6 +103,7 @@ impl Default for SceneConfig {
             obstacle_count: 20,
             obstacle_count_max: None,
             mover_count: 0,
+            box_height_range_m: None,
             random_yaw: true,
             obstacle_gap_m: 0.0,
             min_start_source_distance_m: 1.0,
@@ -224,6 +230,19 @@ impl SceneConfig {
                 "obstacle_count_max",
                 max as f64,
                 "must be >= obstacle_count",
+            );
+        }
+        if let Some([lo, hi]) = self.box_height_range_m
+            && !(lo.is_finite()
+                && hi.is_finite()
+                && lo > 0.0
+                && lo <= hi
+                && hi <= self.room_height_m)
+        {
+            return bad(
+                "box_height_range_m",
+                if lo.is_finite() && lo > 0.0 { hi } else { lo },
+                "must be 0 < min <= max <= room_height_m",
             );
         }
         if self.kind != SceneKind::Dynamic && self.mover_count > self.obstacle_count {
@@ -389,12 +408,14 @@ fn draw_obstacle(
     let moving = moving || config.kind == SceneKind::Dynamic;
     let still = match config.kind {
         SceneKind::Random | SceneKind::Dynamic => {
-            let kind = if moving {
-                ObstacleKind::Mover
-            } else {
-                ObstacleKind::WoodenBox
+            let (kind, height) = match config.box_height_range_m {
+                _ if moving => (ObstacleKind::Mover, 0.3),
+                Some([lo, hi]) if config.kind == SceneKind::Random => {
+                    (ObstacleKind::WoodenBox, rng.random_range(lo..=hi))
+                }
+                _ => (ObstacleKind::WoodenBox, 0.3),
             };
-            Obstacle::new_box(kind, pose, 0.2, 0.2, 0.3)
+            Obstacle::new_box(kind, pose, 0.2, 0.2, height)
         }
         SceneKind::Complex => {
             let sx = rng.random_range(0.1..0.5);
@@ -693,6 +714,70 @@ mod tests {
         ));
         let c: SceneConfig = toml::from_str("mover_count = 3").unwrap();
         assert_eq!(c.mover_count, 3);
+    }
+
+    #[test]
+    fn box_height_range_draws_still_box_heights_and_changes_nothing_else() {
+        let cfg = SceneConfig {
+            box_height_range_m: Some([0.1, 0.6]),
+            mover_count: 2,
+            ..SceneConfig::random(4.0, 20)
+        };
+        let mut heights = Vec::new();
+        for seed in 0..10 {
+            let s = Scene::generate(&cfg, seed).unwrap();
+            assert_eq!(s.obstacles.len(), 20);
+            for o in &s.obstacles {
+                if o.is_moving() {
+                    assert_eq!(o.height_m, 0.3);
+                } else {
+                    assert!((0.1..=0.6).contains(&o.height_m), "{}", o.height_m);
+                    heights.push(o.height_m);
+                }
+            }
+        }
+        assert!(heights.iter().any(|&h| h < 0.2) && heights.iter().any(|&h| h > 0.5));
+        // Unset, the paper's scenes; other families ignore the range.
+        let plain = SceneConfig::random(4.0, 20);
+        assert!(
+            Scene::generate(&plain, 4)
+                .unwrap()
+                .obstacles
+                .iter()
+                .all(|o| o.height_m == 0.3)
+        );
+        for family in [
+            SceneConfig::dynamic(),
+            SceneConfig::complex(),
+            SceneConfig::mixed(),
+        ] {
+            let ranged = SceneConfig {
+                box_height_range_m: Some([0.1, 0.6]),
+                ..family.clone()
+            };
+            assert_eq!(
+                Scene::generate(&ranged, 5).unwrap(),
+                Scene::generate(&family, 5).unwrap()
+            );
+        }
+        for bad in [[0.0, 0.5], [0.5, 0.4], [0.1, 3.0], [f64::NAN, 0.5]] {
+            let c = SceneConfig {
+                box_height_range_m: Some(bad),
+                ..SceneConfig::random(4.0, 20)
+            };
+            assert!(
+                matches!(
+                    c.validate(),
+                    Err(SimError::InvalidConfig {
+                        field: "box_height_range_m",
+                        ..
+                    })
+                ),
+                "{bad:?}"
+            );
+        }
+        let c: SceneConfig = toml::from_str("box_height_range_m = [0.1, 0.6]").unwrap();
+        assert_eq!(c.box_height_range_m, Some([0.1, 0.6]));
     }
 
     #[test]
