@@ -111,24 +111,7 @@ impl Contact {
             Self::StruckByMover { .. } => "struck_by_mover",
         }
     }
-}
 
-/// `wall`, or the kind and the obstacle index: `obstacle:3`, `into_mover:0`,
-/// `struck_by_mover:1` (the text [`Contact::parse`] reads back).
-impl std::fmt::Display for Contact {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Self::Wall => f.write_str("wall"),
-            Self::Obstacle { index }
-            | Self::IntoMover { index }
-            | Self::StruckByMover { index } => {
-                write!(f, "{}:{index}", self.kind_str())
-            }
-        }
-    }
-}
-
-impl Contact {
     /// Reads the text [`Contact`]'s `Display` writes; `None` when it is not such a text.
     #[must_use]
     pub fn parse(text: &str) -> Option<Self> {
@@ -142,6 +125,21 @@ impl Contact {
             "into_mover" => Some(Self::IntoMover { index }),
             "struck_by_mover" => Some(Self::StruckByMover { index }),
             _ => None,
+        }
+    }
+}
+
+/// `wall`, or the kind and the obstacle index: `obstacle:3`, `into_mover:0`,
+/// `struck_by_mover:1` (the text [`Contact::parse`] reads back).
+impl std::fmt::Display for Contact {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::Wall => f.write_str("wall"),
+            Self::Obstacle { index }
+            | Self::IntoMover { index }
+            | Self::StruckByMover { index } => {
+                write!(f, "{}:{index}", self.kind_str())
+            }
         }
     }
 }
