@@ -20,8 +20,9 @@
 //! head-on closing is mostly the mover's (movers advance first in a sub-step). The record also
 //! holds both closing speeds at the start of the colliding step, along the line from the robot
 //! to the touched body's centre (to a wall: along the nearest wall's outward normal): the
-//! robot's base ([`Action`]'s body velocity) and the mover's ([`gasnav_sim::Obstacle::velocity_m_s`]).
-//! The table counts a side as closing above [`CLOSING_M_S`].
+//! robot's base ([`Action`]'s body velocity) and the mover's
+//! ([`gasnav_sim::Obstacle::velocity_m_s`]). The table counts a side as closing above
+//! [`CLOSING_M_S`].
 //!
 //! Blind collisions: the record counts the returns of the last scan before the colliding step
 //! (the scan the policy decided on) that lie on the touched obstacle, within
@@ -39,7 +40,8 @@ use std::collections::VecDeque;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// States before the colliding step examined (steps; 4 = 2 s at the 0.5 s control period).
+/// How far back the audit looks: the states before steps `t - 0` to `t - 4` of a collision in
+/// step `t` (steps; 4 = 2 s at the 0.5 s control period).
 pub const AUDIT_LOOKBACK_STEPS: usize = 4;
 
 /// Steps past the colliding one that an escape must keep clear (1 s).
