@@ -57,6 +57,15 @@ impl Action {
     /// Number of actions.
     pub const COUNT: usize = 4;
 
+    /// The paper's four actions, then [`Action::Reverse`]: every action the simulator executes.
+    pub const WITH_REVERSE: [Action; 5] = [
+        Action::Forward,
+        Action::TurnLeft,
+        Action::TurnRight,
+        Action::Stop,
+        Action::Reverse,
+    ];
+
     /// Index of the action in [`Action::ALL`]; [`Action::Reverse`], outside it, is
     /// [`Action::COUNT`].
     #[must_use]
@@ -98,8 +107,7 @@ impl Action {
     /// The action named `name` by [`Action::as_str`], or `None`.
     #[must_use]
     pub fn from_name(name: &str) -> Option<Action> {
-        [Action::ALL.as_slice(), &[Action::Reverse]]
-            .concat()
+        Action::WITH_REVERSE
             .into_iter()
             .find(|a| a.as_str() == name)
     }
@@ -135,7 +143,8 @@ mod tests {
 
     #[test]
     fn names_round_trip() {
-        for a in [Action::ALL.as_slice(), &[Action::Reverse]].concat() {
+        assert_eq!(Action::WITH_REVERSE[..Action::COUNT], Action::ALL);
+        for a in Action::WITH_REVERSE {
             assert_eq!(Action::from_name(a.as_str()), Some(a));
         }
         assert_eq!(Action::from_name("left"), None);

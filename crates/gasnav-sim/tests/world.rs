@@ -249,8 +249,7 @@ fn keeps_clear_searches_action_sequences_without_changing_the_world() {
     .unwrap();
     let obstacles_before = closing.obstacles().to_vec();
     assert!(!closing.keeps_clear(&Action::ALL, 4).unwrap());
-    let with_reverse = [Action::ALL.as_slice(), &[Action::Reverse]].concat();
-    assert!(closing.keeps_clear(&with_reverse, 4).unwrap());
+    assert!(closing.keeps_clear(&Action::WITH_REVERSE, 4).unwrap());
     assert_eq!(closing.obstacles(), obstacles_before.as_slice());
 }
 

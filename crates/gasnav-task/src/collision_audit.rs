@@ -55,15 +55,6 @@ pub const CLOSING_M_S: f64 = 0.01;
 /// (m; the casters' hits are exact to rounding).
 pub const RETURN_ON_OBSTACLE_M: f64 = 0.02;
 
-/// The paper's four actions plus [`Action::Reverse`], in the order the audit tries them.
-const WITH_REVERSE: [Action; 5] = [
-    Action::Forward,
-    Action::TurnLeft,
-    Action::TurnRight,
-    Action::Stop,
-    Action::Reverse,
-];
-
 /// One audited collision.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CollisionRecord {
@@ -251,7 +242,7 @@ impl EpisodeAuditor {
                 robot_closing_m_s,
                 mover_closing_m_s,
                 lead_four: collision_lead(history, &Action::ALL)?,
-                lead_with_reverse: collision_lead(history, &WITH_REVERSE)?,
+                lead_with_reverse: collision_lead(history, &Action::WITH_REVERSE)?,
             });
             return Ok(());
         }
@@ -475,11 +466,17 @@ mod tests {
         assert_eq!(contact, Contact::StruckByMover { index: 0 });
         assert!(history.len() > AUDIT_LOOKBACK_STEPS);
         assert_eq!(collision_lead(&history, &Action::ALL).unwrap(), None);
-        assert_eq!(collision_lead(&history, &WITH_REVERSE).unwrap(), Some(0));
+        assert_eq!(
+            collision_lead(&history, &Action::WITH_REVERSE).unwrap(),
+            Some(0)
+        );
         // Only the states the look-back reaches count, newest last.
         let last = &history[history.len() - 1..];
-        assert_eq!(collision_lead(last, &WITH_REVERSE).unwrap(), Some(0));
-        assert_eq!(collision_lead(&[], &WITH_REVERSE).unwrap(), None);
+        assert_eq!(
+            collision_lead(last, &Action::WITH_REVERSE).unwrap(),
+            Some(0)
+        );
+        assert_eq!(collision_lead(&[], &Action::WITH_REVERSE).unwrap(), None);
         let (v_robot, v_mover) = closing_speeds(&history[history.len() - 1], Action::Stop, contact);
         assert_eq!(v_robot, 0.0);
         assert!((v_mover - 0.15).abs() < 1e-12, "{v_mover}");
