@@ -13,7 +13,7 @@
 //! (neither is in the paper). `--obstacles-min`/`--obstacles-max` draw each training scene's
 //! box count from a range, `--movers N` makes N of its boxes move as S_d's do, from the
 //! first episode, and `--box-heights MIN,MAX` draws its still boxes' heights from a range
-//! (training mixes, not in the paper).
+//! (`--box-height-fraction F`: only a share F of them; training mixes, not in the paper).
 //!
 //! ```sh
 //! # the default run (1500 + 500 episodes, default network) into out/train:
@@ -147,6 +147,10 @@ struct TrainConfig {
     /// every phase (gasnav-sim's `SceneConfig::box_height_range_m`; S_r only, not the dynamic
     /// preset; not in the paper). `None` = the paper's 0.3 m boxes.
     box_heights_m: Option<[f64; 2]>,
+    /// The share of those boxes whose height is drawn from `box_heights_m`, each box
+    /// independently; the others are the paper's 0.3 m boxes (gasnav-sim's
+    /// `SceneConfig::box_height_fraction`; fraction in [0, 1]). 1 = every box.
+    box_height_fraction: f64,
     /// Phase 1 episodes: oracle guidance (the paper: 1500).
     phase1_episodes: u64,
     /// Phase 2 episodes: GFOA guidance (the paper: 500).
@@ -242,6 +246,7 @@ impl Default for TrainConfig {
             obstacles_max: None,
             movers: 0,
             box_heights_m: None,
+            box_height_fraction: 1.0,
             phase1_episodes: 1500,
             phase2_episodes: 500,
             dynamic_episodes: 0,
@@ -328,6 +333,10 @@ struct Args {
     /// only; default: the paper's 0.3 m).
     #[arg(long, value_name = "MIN,MAX", value_delimiter = ',')]
     box_heights: Option<Vec<f64>>,
+    /// The share of the still boxes whose height `--box-heights` draws, each box independently;
+    /// the others stay 0.3 m (default 1: every box).
+    #[arg(long, value_name = "FRACTION")]
+    box_height_fraction: Option<f64>,
     /// Master seed of the learner (network init, sampling).
     #[arg(long)]
     seed: Option<u64>,
@@ -506,6 +515,7 @@ impl Args {
             };
             c.box_heights_m = Some([*lo, *hi]);
         }
+        set!(self.box_height_fraction => c.box_height_fraction);
         set!(self.run => c.run);
         set!(self.eval_every => c.eval_every_episodes);
         set!(self.eval_seeds => c.eval_seeds);
@@ -642,8 +652,10 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
     train.scene.obstacle_count_max = c.obstacles_max;
     train.scene.mover_count = c.movers;
     train.scene.box_height_range_m = c.box_heights_m;
+    train.scene.box_height_fraction = c.box_height_fraction;
     train.scene.validate().context(
-        "the training scenes' obstacles (obstacles_min / obstacles_max / movers / box_heights_m)",
+        "the training scenes' obstacles (obstacles_min / obstacles_max / movers / box_heights_m / \
+         box_height_fraction)",
     )?;
     if let Some(max) = c.obstacles_max {
         train.name = format!(
@@ -655,7 +667,15 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
         train.name = format!("{} ({} moving)", train.name, c.movers);
     }
     if let Some([lo, hi]) = c.box_heights_m {
-        train.name = format!("{} ({lo}..={hi} m tall)", train.name);
+        train.name = if c.box_height_fraction < 1.0 {
+            format!(
+                "{} ({}% of boxes {lo}..={hi} m tall)",
+                train.name,
+                100.0 * c.box_height_fraction
+            )
+        } else {
+            format!("{} ({lo}..={hi} m tall)", train.name)
+        };
     }
     let dynamic = Preset::by_name(&c.dynamic_preset)?.config(TableMode::GasSearch);
     let list = match c.method {

@@ -10,8 +10,8 @@
 //!
 //! Beyond the paper, three training mixes: a range of obstacle counts
 //! ([`SceneConfig::obstacle_count_max`]), S_d's movers among the still obstacles of the other
-//! families ([`SceneConfig::mover_count`]) and S_r boxes of random heights
-//! ([`SceneConfig::box_height_range_m`]).
+//! families ([`SceneConfig::mover_count`]) and S_r boxes of random heights, all or a share of
+//! them ([`SceneConfig::box_height_range_m`], [`SceneConfig::box_height_fraction`]).
 
 use nalgebra::{Point2, Vector2};
 use rand::{Rng, SeedableRng};
@@ -66,6 +66,12 @@ pub struct SceneConfig {
     /// in the paper). `None` (the paper's scenes) keeps the 0.3 m box and draws nothing, so
     /// scenes do not change. Ignored by the other families and by movers.
     pub box_height_range_m: Option<[f64; 2]>,
+    /// The share of S_r's still boxes whose height is drawn from `box_height_range_m` (fraction
+    /// in [0, 1]; a training mix, not in the paper): each box, independently, draws from the
+    /// range with this probability and is the paper's 0.3 m box otherwise. 1 (the default)
+    /// draws every height from the range and draws nothing else, so scenes made before the
+    /// field existed do not change. Ignored while `box_height_range_m` is `None`.
+    pub box_height_fraction: f64,
     /// Whether boxes get a uniformly random yaw (otherwise axis-aligned).
     pub random_yaw: bool,
     /// Minimum footprint gap between obstacles (m).
@@ -104,6 +110,7 @@ impl Default for SceneConfig {
             obstacle_count_max: None,
             mover_count: 0,
             box_height_range_m: None,
+            box_height_fraction: 1.0,
             random_yaw: true,
             obstacle_gap_m: 0.0,
             min_start_source_distance_m: 1.0,
@@ -243,6 +250,13 @@ impl SceneConfig {
                 "box_height_range_m",
                 if lo.is_finite() && lo > 0.0 { hi } else { lo },
                 "must be 0 < min <= max <= room_height_m",
+            );
+        }
+        if !(0.0..=1.0).contains(&self.box_height_fraction) {
+            return bad(
+                "box_height_fraction",
+                self.box_height_fraction,
+                "must be in [0, 1]",
             );
         }
         if self.kind != SceneKind::Dynamic && self.mover_count > self.obstacle_count {
@@ -410,7 +424,11 @@ fn draw_obstacle(
         SceneKind::Random | SceneKind::Dynamic => {
             let (kind, height) = match config.box_height_range_m {
                 _ if moving => (ObstacleKind::Mover, 0.3),
-                Some([lo, hi]) if config.kind == SceneKind::Random => {
+                Some([lo, hi])
+                    if config.kind == SceneKind::Random
+                        && (config.box_height_fraction >= 1.0
+                            || rng.random_bool(config.box_height_fraction)) =>
+                {
                     (ObstacleKind::WoodenBox, rng.random_range(lo..=hi))
                 }
                 _ => (ObstacleKind::WoodenBox, 0.3),
@@ -778,6 +796,59 @@ mod tests {
         }
         let c: SceneConfig = toml::from_str("box_height_range_m = [0.1, 0.6]").unwrap();
         assert_eq!(c.box_height_range_m, Some([0.1, 0.6]));
+        assert_eq!(c.box_height_fraction, 1.0);
+    }
+
+    #[test]
+    fn box_height_fraction_draws_a_share_of_the_heights() {
+        let share = |fraction: f64| {
+            let cfg = SceneConfig {
+                box_height_range_m: Some([0.1, 0.2]),
+                box_height_fraction: fraction,
+                ..SceneConfig::random(8.0, 80)
+            };
+            let (mut low, mut all) = (0usize, 0usize);
+            for seed in 0..10 {
+                for o in &Scene::generate(&cfg, seed).unwrap().obstacles {
+                    all += 1;
+                    if o.height_m == 0.3 {
+                        continue;
+                    }
+                    assert!((0.1..=0.2).contains(&o.height_m), "{}", o.height_m);
+                    low += 1;
+                }
+            }
+            low as f64 / all as f64
+        };
+        // 800 boxes: a binomial share's standard error at 0.2 is 0.014.
+        assert!((share(0.2) - 0.2).abs() < 0.06, "{}", share(0.2));
+        assert_eq!(share(0.0), 0.0);
+        assert_eq!(share(1.0), 1.0);
+        // Without a range the fraction draws nothing: the paper's scenes.
+        let unranged = SceneConfig {
+            box_height_fraction: 0.2,
+            ..SceneConfig::random(4.0, 20)
+        };
+        assert_eq!(
+            Scene::generate(&unranged, 6).unwrap(),
+            Scene::generate(&SceneConfig::random(4.0, 20), 6).unwrap()
+        );
+        for bad in [-0.1, 1.5, f64::NAN] {
+            let c = SceneConfig {
+                box_height_fraction: bad,
+                ..SceneConfig::random(4.0, 20)
+            };
+            assert!(
+                matches!(
+                    c.validate(),
+                    Err(SimError::InvalidConfig {
+                        field: "box_height_fraction",
+                        ..
+                    })
+                ),
+                "{bad}"
+            );
+        }
     }
 
     #[test]
