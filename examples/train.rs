@@ -653,6 +653,13 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
     train.scene.mover_count = c.movers;
     train.scene.box_height_range_m = c.box_heights_m;
     train.scene.box_height_fraction = c.box_height_fraction;
+    if c.box_heights_m.is_none() && c.box_height_fraction != 1.0 {
+        bail!(
+            "box_height_fraction = {} needs box_heights_m (--box-heights MIN,MAX): without a \
+             range every box is the paper's 0.3 m",
+            c.box_height_fraction
+        );
+    }
     train.scene.validate().context(
         "the training scenes' obstacles (obstacles_min / obstacles_max / movers / box_heights_m / \
          box_height_fraction)",
