@@ -44,18 +44,16 @@ use gasnav::expert::ExpertConfig;
 use gasnav::record::{LearningCurvesStyle, MetricsTable, plot_learning_curves};
 use gasnav::reward::RewardConfig;
 use gasnav::sac::{
-    ActionSelection, Environment, EpisodeStats, NetworkConfig, ObservationSpec, StepOutcome,
-    TrainCallback, Trainer, TrainerConfig, UpdateStats, episode_seed, save_actor,
+    ActionSelection, EpisodeStats, NetworkConfig, TrainCallback, Trainer, TrainerConfig,
+    UpdateStats, save_actor,
 };
-use gasnav::sim::Action;
 use gasnav::task::{
-    EpisodeOutcome, EvaluationConfig, FootprintGuard, GasSearchEnv, GuidanceMode, Policy,
-    PolicyInput, Preset, RewardDistance, RewardGoal, START_ESCAPE_STEPS, SacPolicy, SeedRole,
-    SensorNoiseConfig, Shielded, TableMode, TaskConfig, TaskError, evaluate, training_seed,
+    CurriculumEnv, CurriculumPhase, EpisodeOutcome, EvaluationConfig, FootprintGuard, GuidanceMode,
+    PhaseMix, Policy, Preset, RewardDistance, RewardGoal, START_ESCAPE_STEPS, SacPolicy,
+    SensorNoiseConfig, Shielded, TableMode, TaskConfig, TaskError, TrainingShield, evaluate,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::{Deserialize, Serialize};
-use std::collections::HashMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -597,26 +595,8 @@ impl Args {
     }
 }
 
-/// One phase of the schedule: its name, task and episode count.
-#[derive(Debug, Clone)]
-struct Phase {
-    name: &'static str,
-    task: TaskConfig,
-    episodes: u64,
-    /// A second task interleaved into the phase: episode `j` of the phase runs on it when
-    /// `j % every == 0` (`TrainConfig::final_dynamic_every`).
-    mix: Option<Mix>,
-}
-
-/// A task interleaved into a phase every `every` episodes.
-#[derive(Debug, Clone)]
-struct Mix {
-    task: TaskConfig,
-    every: u64,
-}
-
 /// The phases of `c` (phases with 0 episodes are left out).
-fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
+fn phases(c: &TrainConfig) -> Result<Vec<CurriculumPhase>> {
     let apply = |mut t: TaskConfig| {
         if let Some(n) = c.lidar_columns {
             t.lidar.columns = n;
@@ -739,212 +719,18 @@ fn phases(c: &TrainConfig) -> Result<Vec<Phase>> {
     Ok(list
         .into_iter()
         .filter(|(_, _, n, _)| *n > 0)
-        .map(|(name, task, episodes, mix)| Phase {
-            name,
+        .map(|(name, task, episodes, mix)| CurriculumPhase {
+            name: name.to_owned(),
             task: apply(task),
             episodes,
-            mix: mix.filter(|_| c.final_dynamic_every > 0).map(|task| Mix {
-                task: apply(task),
-                every: c.final_dynamic_every,
-            }),
+            mix: mix
+                .filter(|_| c.final_dynamic_every > 0)
+                .map(|task| PhaseMix {
+                    task: apply(task),
+                    every: c.final_dynamic_every,
+                }),
         })
         .collect())
-}
-
-/// How a training episode ended, reported by [`CurriculumEnv`].
-#[derive(Debug, Clone, Copy)]
-struct Finished {
-    episode: u64,
-    phase: usize,
-    outcome: Option<EpisodeOutcome>,
-    /// Actions the safety shield replaced in the episode (without a veto: would have replaced).
-    interventions: u32,
-}
-
-/// Training with the safety shield in the loop: the guard and the reward charged per
-/// action it replaces (or, without `veto`, would replace).
-#[derive(Debug, Clone)]
-struct TrainingShield {
-    guard: FootprintGuard,
-    penalty: f32,
-    /// Execute the shield's action (`shield_penalty`); `false` executes the agent's own and
-    /// only charges (`unsafe_action_penalty`).
-    veto: bool,
-}
-
-/// The trainer's environment: one [`GasSearchEnv`] per phase (two for a phase with a
-/// [`Mix`]), chosen by the episode index.
-///
-/// The trainer resets episode `k` with `episode_seed(trainer_seed, k)`; this wrapper maps that
-/// seed back to `k` (a precomputed table: the map is injective), picks the phase of `k` and its
-/// env, and resets that env with `training_seed(run, k)`. Because the env is a function of the
-/// seed alone, a resumed trainer rebuilds an interrupted episode in the right phase.
-struct CurriculumEnv {
-    envs: Vec<GasSearchEnv>,
-    /// Per phase: its env, and its mixed-in env with the mix period.
-    slots: Vec<(usize, Option<(usize, u64)>)>,
-    /// Exclusive end episode index of each phase.
-    ends: Vec<u64>,
-    index_of_seed: HashMap<u64, u64>,
-    run: u64,
-    /// Index of the env of the current episode in `envs`.
-    active: usize,
-    /// Phase of the current episode.
-    phase: usize,
-    episode: u64,
-    finished: Vec<Finished>,
-    shield: Option<TrainingShield>,
-    interventions: u32,
-}
-
-impl CurriculumEnv {
-    fn new(
-        phases: &[Phase],
-        trainer_seed: u64,
-        run: u64,
-        shield: Option<TrainingShield>,
-    ) -> Result<Self> {
-        let mut envs = Vec::new();
-        let mut add = |task: &TaskConfig| -> Result<usize> {
-            let mut env = GasSearchEnv::new(task.clone())?;
-            env.set_seed_role(SeedRole::Training);
-            envs.push(env);
-            Ok(envs.len() - 1)
-        };
-        let mut slots = Vec::new();
-        let mut ends = Vec::new();
-        let mut end = 0;
-        for p in phases {
-            let main = add(&p.task)?;
-            let mix = match &p.mix {
-                Some(m) => Some((add(&m.task)?, m.every)),
-                None => None,
-            };
-            slots.push((main, mix));
-            end += p.episodes;
-            ends.push(end);
-        }
-        let spec = envs.first().context("no phase")?.spec();
-        if envs.iter().any(|e| e.spec() != spec) {
-            bail!("phases produce frames of different shapes");
-        }
-        let index_of_seed = (0..end)
-            .map(|k| (episode_seed(trainer_seed, k), k))
-            .collect();
-        Ok(Self {
-            envs,
-            slots,
-            ends,
-            index_of_seed,
-            run,
-            active: 0,
-            phase: 0,
-            episode: 0,
-            finished: Vec::new(),
-            shield,
-            interventions: 0,
-        })
-    }
-
-    fn phase_of(&self, episode: u64) -> usize {
-        self.ends
-            .iter()
-            .position(|&e| episode < e)
-            .unwrap_or(self.ends.len().saturating_sub(1))
-    }
-
-    /// Index in `envs` of the env that runs `episode` of `phase`.
-    fn env_of(&self, phase: usize, episode: u64) -> usize {
-        let start = phase
-            .checked_sub(1)
-            .and_then(|p| self.ends.get(p))
-            .copied()
-            .unwrap_or(0);
-        match self.slots.get(phase) {
-            Some(&(_, Some((mix, every)))) if (episode.saturating_sub(start)) % every == 0 => mix,
-            Some(&(main, _)) => main,
-            None => 0,
-        }
-    }
-
-    fn total_episodes(&self) -> u64 {
-        self.ends.last().copied().unwrap_or(0)
-    }
-
-    fn active_env(&mut self) -> &mut GasSearchEnv {
-        let i = self.active;
-        &mut self.envs[i]
-    }
-}
-
-impl Environment for CurriculumEnv {
-    type Error = TaskError;
-
-    fn spec(&self) -> ObservationSpec {
-        self.envs[0].spec()
-    }
-
-    fn num_actions(&self) -> usize {
-        self.envs[0].num_actions()
-    }
-
-    fn reset(&mut self, seed: u64) -> Result<(), TaskError> {
-        // Past the schedule (never in this example's loop): continue in the last phase with
-        // the seed masked into the training half.
-        let (k, s) = match self.index_of_seed.get(&seed) {
-            Some(&k) => (k, training_seed(self.run, k).unwrap_or(seed)),
-            None => (self.total_episodes(), seed),
-        };
-        self.episode = k;
-        self.phase = self.phase_of(k);
-        self.active = self.env_of(self.phase, k);
-        self.interventions = 0;
-        if let Some(shield) = &mut self.shield {
-            shield.guard.reset();
-        }
-        self.active_env().reset(s)
-    }
-
-    fn step(&mut self, action: usize) -> Result<StepOutcome, TaskError> {
-        let env = &self.envs[self.active];
-        // The executed action by value: the shield may back away (`Action::Reverse`), which has
-        // no agent index.
-        let (executed, charge) = match (&mut self.shield, Action::from_index(action)) {
-            (Some(shield), Some(wanted)) => {
-                let input = PolicyInput::from_env(env)?;
-                let (executed, replaced) = if shield.veto {
-                    let safe = shield.guard.safe_action(&input, wanted);
-                    (safe, safe != wanted)
-                } else {
-                    (wanted, !shield.guard.passes(&input, wanted))
-                };
-                (Some(executed), if replaced { shield.penalty } else { 0.0 })
-            }
-            _ => (None, 0.0),
-        };
-        if charge > 0.0 {
-            self.interventions += 1;
-        }
-        let mut out = match executed {
-            Some(safe) => self.active_env().step_action(safe)?,
-            None => self.active_env().step(action)?,
-        };
-        out.reward -= charge;
-        if out.done() {
-            let outcome = self.envs[self.active].info().outcome;
-            self.finished.push(Finished {
-                episode: self.episode,
-                phase: self.phase,
-                outcome,
-                interventions: self.interventions,
-            });
-        }
-        Ok(out)
-    }
-
-    fn frame(&self) -> &[f32] {
-        self.envs[self.active].frame()
-    }
 }
 
 /// Collects episode stats and update losses between drains.
@@ -1221,7 +1007,7 @@ fn main() -> Result<()> {
             upd_time += dt;
             upd_steps_timed += 1;
         }
-        let finished: Vec<Finished> = std::mem::take(&mut trainer.env_mut().finished);
+        let finished = trainer.env_mut().take_finished();
         for (stats, fin) in std::mem::take(&mut collector.episodes)
             .iter()
             .zip(&finished)

@@ -2,6 +2,7 @@
 
 pub mod collision_audit;
 mod config;
+mod curriculum;
 mod env;
 mod episode_csv;
 mod error;
@@ -32,6 +33,7 @@ pub use config::{
     PATH_CELL_M, PATH_LOOKAHEAD_M, PlumeModelConfig, RewardDistance, RewardGoal,
     START_ESCAPE_STEPS, SensorNoiseConfig, TaskConfig, TaskGuidanceConfig,
 };
+pub use curriculum::{CurriculumEnv, CurriculumPhase, FinishedEpisode, PhaseMix, TrainingShield};
 pub use env::{GasSearchEnv, SeedRole};
 pub use episode_csv::{
     EPISODE_CSV_HEADER, EPISODE_CSV_HEADER_WITHOUT_CONTACT, episodes_from_csv, episodes_to_csv,
