@@ -413,7 +413,10 @@ mod tests {
             let f = finished[0];
             assert_eq!((f.episode, f.phase), (k, 0));
             assert!(f.outcome.is_some());
-            assert!((charge - 0.5 * f64::from(f.interventions)).abs() < 1e-4, "{charge}");
+            assert!(
+                (charge - 0.5 * f64::from(f.interventions)).abs() < 1e-4,
+                "{charge}"
+            );
             assert_eq!(plain.take_finished()[0].interventions, 0);
             assert!(charged.take_finished().is_empty());
             all += f.interventions;
