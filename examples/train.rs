@@ -28,9 +28,10 @@
 //! Writes into `--out`: `train.toml` (the resolved configuration), `task.toml` and
 //! `network.json` (what the policy needs at inference), `metrics.csv` (one row per training
 //! episode), `eval.csv` (one row per periodic evaluation on held-out seeds),
-//! `learning_curves.png` / `eval_curves.png`, `checkpoint.safetensors` (atomic, full trainer
-//! state with the replay buffer), `actor.safetensors` (latest actor), `best/` (the actor with the
-//! best held-out success rate, with its `network.json` and `task.toml`) and `summary.json`.
+//! `learning_curves.png` / `eval_curves.png` (text-free; the same as `.svg` with titles and
+//! axes), `checkpoint.safetensors` (atomic, full trainer state with the replay buffer),
+//! `actor.safetensors` (latest actor), `best/` (the actor with the best held-out success rate,
+//! with its `network.json` and `task.toml`) and `summary.json`.
 //!
 //! Seeds: training episode `k` of run `r` is reset with gasnav-task's `training_seed(r, k)`;
 //! periodic evaluation uses `evaluation_seed(i, e)` with `i >= --eval-first-seed` (1000 by
@@ -290,6 +291,10 @@ struct Args {
     /// except --time-limit-min).
     #[arg(long)]
     resume: bool,
+    /// Only redraw the learning curves of the run in `--out` from its metrics.csv and eval.csv
+    /// (PNG and SVG), then exit; trains nothing.
+    #[arg(long, conflicts_with = "resume")]
+    plot_only: bool,
     /// Method trained.
     #[arg(long, value_enum)]
     method: Option<Method>,
@@ -843,25 +848,37 @@ fn write_policy_dir(dir: &Path, trainer: &Trainer<CurriculumEnv>, task: &TaskCon
     Ok(())
 }
 
-fn plot(out: &Path) {
+/// Draws `learning_curves` and `eval_curves` (PNG and SVG) from the run's CSVs; returns what
+/// could not be drawn (a missing or empty CSV is not an error: nothing to draw yet).
+fn plot(out: &Path) -> Vec<String> {
     let style = LearningCurvesStyle::default();
-    for (csv, png, window) in [
-        ("metrics.csv", "learning_curves.png", style.window),
-        ("eval.csv", "eval_curves.png", 1),
+    let mut failed = Vec::new();
+    for (csv, name, window) in [
+        ("metrics.csv", "learning_curves", style.window),
+        ("eval.csv", "eval_curves", 1),
     ] {
-        let table = MetricsTable::read(out.join(csv));
-        if let Ok(table) = table
-            && !table.is_empty()
-        {
-            let s = LearningCurvesStyle {
-                window,
-                ..style.clone()
-            };
-            if let Err(e) = plot_learning_curves(&table, out.join(png), &s) {
-                tracing::warn!("plot {png}: {e}");
+        let table = match MetricsTable::read(out.join(csv)) {
+            Ok(t) if !t.is_empty() => t,
+            Ok(_) => continue,
+            Err(e) => {
+                failed.push(format!("{csv}: {e}"));
+                continue;
+            }
+        };
+        let s = LearningCurvesStyle {
+            window,
+            ..style.clone()
+        };
+        // The PNG has no text (gasnav-record); the SVG has titles and axes.
+        for ext in ["png", "svg"] {
+            let file = format!("{name}.{ext}");
+            if let Err(e) = plot_learning_curves(&table, out.join(&file), &s) {
+                tracing::warn!("plot {file}: {e}");
+                failed.push(format!("{file}: {e}"));
             }
         }
     }
+    failed
 }
 
 fn main() -> Result<()> {
@@ -874,6 +891,18 @@ fn main() -> Result<()> {
         .init();
     let args = Args::parse();
     let out = args.out.clone();
+    if args.plot_only {
+        let metrics = out.join("metrics.csv");
+        if !metrics.is_file() {
+            bail!("--plot-only: no {}", metrics.display());
+        }
+        let failed = plot(&out);
+        if !failed.is_empty() {
+            bail!("--plot-only: {}", failed.join("; "));
+        }
+        common::say!("redrew the learning curves in {}", out.display());
+        return Ok(());
+    }
     let ckpt = out.join("checkpoint.safetensors");
     let config = if args.resume {
         let p = out.join("train.toml");

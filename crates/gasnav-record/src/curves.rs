@@ -57,8 +57,9 @@ struct Series {
 
 /// Draws the learning curves of `table` to `path` (`.png` or `.svg`).
 ///
-/// Panels (top left, top right, bottom left, bottom right) and line colours, the legend of the
-/// text-free PNG output (SVG adds panel titles):
+/// Panels (in this order: top left, top right, bottom left, bottom right; one row when only
+/// two or fewer have data) and line colours, the legend of the text-free PNG output (SVG adds
+/// panel titles and axes):
 ///
 /// | panel        | series (colour)                                                          |
 /// |--------------|---------------------------------------------------------------------------|
@@ -67,7 +68,9 @@ struct Series {
 /// | losses       | `loss_actor` (purple), `loss_critic` (orange)                           |
 /// | temperature  | `alpha` (brown), `entropy` (teal)                                       |
 ///
-/// A missing column leaves its series out; a panel with no data is drawn as an empty frame.
+/// A missing column leaves its series out, and a panel none of whose columns is there is left
+/// out (a table of evaluations, with `return`, `success` and `collision` only, gives the top two
+/// side by side); a table with none of the columns gives the return panel's empty frame.
 ///
 /// # Errors
 /// [`RecordError::InvalidData`] for a table without rows, a zero window or a bad image size;
@@ -152,13 +155,24 @@ fn draw_curves<DB: DrawingBackend>(
         .into_iter()
         .flatten()
         .collect();
-    let panels = root.split_evenly((2, 2));
-    let specs: [PanelSpec<'_>; 4] = [
+    let all: [PanelSpec<'_>; 4] = [
         ("episode return", &ret, None),
         ("success / collision rate", &rates, Some((0.0, 1.0))),
         ("losses", &losses, None),
         ("alpha / entropy", &temps, None),
     ];
+    // Panels with data only (the return panel's frame when none has any), in this order; two
+    // or fewer share one row.
+    let mut specs: Vec<PanelSpec<'_>> = all.into_iter().filter(|p| !p.1.is_empty()).collect();
+    if specs.is_empty() {
+        specs.push(all[0]);
+    }
+    let layout = if specs.len() <= 2 {
+        (1, specs.len())
+    } else {
+        (2, 2)
+    };
+    let panels = root.split_evenly(layout);
     for (area, (title, series, fixed)) in panels.iter().zip(specs) {
         draw_panel(
             area,

@@ -155,6 +155,30 @@ fn learning_curves_png_has_the_size_and_the_return_colour() {
 }
 
 #[test]
+fn learning_curves_leave_out_panels_without_data() {
+    let dir = tempfile::tempdir().unwrap();
+    // What `train` writes to eval.csv: no losses, no temperature.
+    let table = MetricsTable::parse(&metrics_csv(30, false)).unwrap();
+    let svg = dir.path().join("eval.svg");
+    plot_learning_curves(&table, &svg, &LearningCurvesStyle::default()).unwrap();
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.contains("episode return") && text.contains("success / collision rate"));
+    assert!(!text.contains("losses") && !text.contains("alpha / entropy"));
+    let full = dir.path().join("full.svg");
+    let table = MetricsTable::parse(&metrics_csv(30, true)).unwrap();
+    plot_learning_curves(&table, &full, &LearningCurvesStyle::default()).unwrap();
+    let text = std::fs::read_to_string(&full).unwrap();
+    for title in [
+        "episode return",
+        "success / collision rate",
+        "losses",
+        "alpha / entropy",
+    ] {
+        assert!(text.contains(title), "missing {title}");
+    }
+}
+
+#[test]
 fn learning_curves_tolerate_missing_columns_but_not_empty_tables() {
     let dir = tempfile::tempdir().unwrap();
     let table = MetricsTable::parse(&metrics_csv(30, false)).unwrap();
