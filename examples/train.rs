@@ -849,7 +849,7 @@ fn write_policy_dir(dir: &Path, trainer: &Trainer<CurriculumEnv>, task: &TaskCon
 }
 
 /// Draws `learning_curves` and `eval_curves` (PNG and SVG) from the run's CSVs; returns what
-/// could not be drawn (a missing or empty CSV is not an error: nothing to draw yet).
+/// could not be read or drawn (a CSV without rows is nothing to draw yet, not a failure).
 fn plot(out: &Path) -> Vec<String> {
     let style = LearningCurvesStyle::default();
     let mut failed = Vec::new();
