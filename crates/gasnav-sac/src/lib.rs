@@ -45,7 +45,7 @@ pub use network::{Network, NetworkConfig};
 pub use param::Param;
 pub use policy::Policy;
 pub use replay::{Batch, FrameStack, ReplayBuffer};
-pub use sac::{ActionSelection, SacAgent, UpdateStats};
+pub use sac::{ActionSelection, SacAgent, UpdateStats, select_action};
 pub use trainer::{
     EpisodeStats, EvalStats, TrainCallback, Trainer, TrainerConfig, episode_seed, evaluate,
 };

@@ -21,7 +21,7 @@ use crate::gemm::gemv_many;
 use crate::lstm::cell;
 use crate::network::Network;
 use crate::prof::span;
-use crate::sac::{ActionSelection, select};
+use crate::sac::{ActionSelection, select_action};
 use rand::Rng;
 
 /// An actor network plus the cached recurrences of the windows in progress.
@@ -196,7 +196,7 @@ impl Policy {
 
     /// Chooses from the probabilities of the latest `reset`/`observe`/`probs`.
     pub fn choose(&self, mode: ActionSelection, rng: &mut impl Rng) -> usize {
-        select(&self.probs, mode, rng)
+        select_action(&self.probs, mode, rng)
     }
 }
 

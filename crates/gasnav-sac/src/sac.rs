@@ -41,14 +41,19 @@ pub enum ActionSelection {
     Sample,
 }
 
-/// Draws an action index from `probs` with one uniform draw (inverse CDF).
-pub(crate) fn select(probs: &[f32], mode: ActionSelection, rng: &mut impl Rng) -> usize {
+/// The action index `mode` picks from `probs`: the most probable (lowest index on ties; NaN
+/// entries never win), or a draw with one uniform number (inverse CDF; the last index if the
+/// probabilities sum below the draw). Every policy of the workspace acts through this one
+/// function, so a greedy or sampled decision means the same everywhere.
+pub fn select_action(probs: &[f32], mode: ActionSelection, rng: &mut impl Rng) -> usize {
     match mode {
         ActionSelection::Greedy => {
             let mut best = 0;
+            let mut best_p = f32::NEG_INFINITY;
             for (i, &p) in probs.iter().enumerate() {
-                if p > probs[best] {
+                if p > best_p {
                     best = i;
+                    best_p = p;
                 }
             }
             best
@@ -348,7 +353,7 @@ impl SacAgent {
     /// [`SacError::LengthMismatch`] for a wrong-sized observation.
     pub fn act(&mut self, obs: &[f32], mode: ActionSelection, rng: &mut impl Rng) -> Result<usize> {
         let probs = self.action_probs(obs)?;
-        Ok(select(probs, mode, rng))
+        Ok(select_action(probs, mode, rng))
     }
 
     /// A standalone policy (copy of the actor) with frame-feature caching for online use.

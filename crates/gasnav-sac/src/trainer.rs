@@ -12,7 +12,7 @@ use crate::environment::Environment;
 use crate::error::{Result, SacError, invalid};
 use crate::policy::Policy;
 use crate::replay::{Batch, FrameStack, ReplayBuffer};
-use crate::sac::{ActionSelection, SacAgent, UpdateStats, select};
+use crate::sac::{ActionSelection, SacAgent, UpdateStats, select_action};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -256,7 +256,7 @@ impl<E: Environment> Trainer<E> {
                 self.rng.random_range(0..num_actions)
             } else {
                 let probs = self.agent.action_probs(self.stack.as_slice())?;
-                select(probs, ActionSelection::Sample, &mut self.rng)
+                select_action(probs, ActionSelection::Sample, &mut self.rng)
             };
             let out = self.env.step(action).map_err(env_err)?;
             let frame = self.env.frame();

@@ -8,9 +8,9 @@
 
 use crate::error::{Result, TaskError};
 use crate::policy::{Policy, PolicyInput, first_then_index_order};
-use gasnav_sac::{ActionSelection, Network, NetworkConfig, ObservationSpec};
+use gasnav_sac::{ActionSelection, Network, NetworkConfig, ObservationSpec, select_action};
 use gasnav_sim::Action;
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::path::Path;
 
@@ -127,34 +127,6 @@ impl SacPolicy {
     }
 }
 
-/// Index of the largest probability (lowest index on ties), or an inverse-CDF draw.
-fn choose(probs: &[f32], selection: ActionSelection, rng: &mut ChaCha8Rng) -> usize {
-    match selection {
-        ActionSelection::Greedy => {
-            let mut best = 0;
-            let mut best_p = f32::NEG_INFINITY;
-            for (i, &p) in probs.iter().enumerate() {
-                if p > best_p {
-                    best = i;
-                    best_p = p;
-                }
-            }
-            best
-        }
-        ActionSelection::Sample => {
-            let u: f32 = rng.random();
-            let mut acc = 0.0;
-            for (i, &p) in probs.iter().enumerate() {
-                acc += p;
-                if u < acc {
-                    return i;
-                }
-            }
-            probs.len().saturating_sub(1)
-        }
-    }
-}
-
 /// `first`, then the other actions by falling `probs` (lower index first on ties; the sort is
 /// stable and total, so NaN cannot panic it, and it sorts in place: no allocation per decision).
 fn by_probability_after(first: Action, probs: &[f32]) -> [Action; Action::COUNT] {
@@ -183,7 +155,7 @@ impl Policy for SacPolicy {
     /// probability (lower index first on ties); for an ensemble, the mean probability.
     fn rank(&mut self, input: &PolicyInput<'_>) -> Result<[Action; Action::COUNT]> {
         self.update_mean(input.frame, input.info.step == 0)?;
-        let i = choose(&self.mean, self.selection, &mut self.rng);
+        let i = select_action(&self.mean, self.selection, &mut self.rng);
         let first = Action::from_index(i).ok_or_else(|| TaskError::Policy {
             policy: self.name.clone(),
             reason: format!("actor has {} outputs, chose {i}", self.mean.len()),
@@ -195,15 +167,7 @@ impl Policy for SacPolicy {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn greedy_picks_the_first_maximum() {
-        let mut rng = ChaCha8Rng::seed_from_u64(1);
-        assert_eq!(
-            choose(&[0.1, 0.4, 0.4, 0.1], ActionSelection::Greedy, &mut rng),
-            1
-        );
-    }
+    use rand::Rng;
 
     #[test]
     fn ranking_follows_the_probabilities_after_the_choice() {
@@ -306,20 +270,5 @@ mod tests {
             .unwrap_err();
             assert!(err.to_string().contains("member 1"), "{err}");
         }
-    }
-
-    #[test]
-    fn sampling_follows_the_distribution() {
-        let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let probs = [0.7, 0.1, 0.2, 0.0];
-        let mut counts = [0usize; 4];
-        for _ in 0..10_000 {
-            counts[choose(&probs, ActionSelection::Sample, &mut rng)] += 1;
-        }
-        assert_eq!(counts[3], 0);
-        assert!(
-            (counts[0] as f64 / 10_000.0 - 0.7).abs() < 0.02,
-            "{counts:?}"
-        );
     }
 }
