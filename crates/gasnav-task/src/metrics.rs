@@ -185,28 +185,35 @@ impl Metrics {
     }
 }
 
+/// An episode of preset "p", method "m" with the given seed index, outcome and length, and
+/// every other field zero (or one proposal, no contact): the crate's tests' fixture.
+#[cfg(test)]
+pub(crate) fn test_episode(seed_index: u32, outcome: EpisodeOutcome, steps: u32) -> EpisodeSummary {
+    EpisodeSummary {
+        preset: "p".into(),
+        method: "m".into(),
+        seed_index,
+        episode: 0,
+        episode_seed: 0,
+        outcome,
+        steps,
+        episode_return: 0.0,
+        path_length_m: 0.0,
+        initial_distance_m: 0.0,
+        final_distance_m: 0.0,
+        min_clearance_m: 0.0,
+        goals_proposed: 1,
+        contact: None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
     fn episode(seed_index: u32, outcome: EpisodeOutcome, steps: u32) -> EpisodeSummary {
-        EpisodeSummary {
-            preset: "p".into(),
-            method: "m".into(),
-            seed_index,
-            episode: 0,
-            episode_seed: 0,
-            outcome,
-            steps,
-            episode_return: 0.0,
-            path_length_m: 0.0,
-            initial_distance_m: 0.0,
-            final_distance_m: 0.0,
-            min_clearance_m: 0.0,
-            goals_proposed: 1,
-            contact: None,
-        }
+        test_episode(seed_index, outcome, steps)
     }
 
     #[test]

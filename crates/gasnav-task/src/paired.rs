@@ -323,6 +323,7 @@ pub fn paired_total(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::metrics::test_episode;
 
     fn episode(
         preset: &str,
@@ -332,19 +333,12 @@ mod tests {
     ) -> EpisodeSummary {
         EpisodeSummary {
             preset: preset.to_owned(),
-            method: "m".to_owned(),
-            seed_index,
             episode,
             episode_seed: u64::from(seed_index) * 1000 + u64::from(episode),
-            outcome,
-            steps: 10,
-            episode_return: 0.0,
-            path_length_m: 0.0,
             initial_distance_m: 1.0,
             final_distance_m: 0.1,
             min_clearance_m: 0.2,
-            goals_proposed: 1,
-            contact: None,
+            ..test_episode(seed_index, outcome, 10)
         }
     }
 

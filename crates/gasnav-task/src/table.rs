@@ -79,27 +79,12 @@ pub fn table_iii(methods: &[&str], rows: &[(RowLabel, Vec<Option<&Metrics>>)]) -
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::metrics::{EpisodeOutcome, EpisodeSummary};
+    use crate::metrics::{EpisodeOutcome, EpisodeSummary, test_episode};
 
     fn metrics(outcomes: &[(u32, EpisodeOutcome, u32)]) -> Metrics {
         let eps: Vec<EpisodeSummary> = outcomes
             .iter()
-            .map(|&(seed_index, outcome, steps)| EpisodeSummary {
-                preset: "p".into(),
-                method: "m".into(),
-                seed_index,
-                episode: 0,
-                episode_seed: 0,
-                outcome,
-                steps,
-                episode_return: 0.0,
-                path_length_m: 0.0,
-                initial_distance_m: 0.0,
-                final_distance_m: 0.0,
-                min_clearance_m: 0.0,
-                goals_proposed: 1,
-                contact: None,
-            })
+            .map(|&(seed_index, outcome, steps)| test_episode(seed_index, outcome, steps))
             .collect();
         Metrics::from_episodes(&eps).unwrap()
     }
