@@ -30,8 +30,9 @@ struct Args {
     /// ([`method_help`] writes the `--help` text, with `auto`'s order of preference).
     #[arg(long, default_value = "auto", help = method_help())]
     method: String,
-    /// Policy checkpoint directory for `sac` or `raw` (actor.safetensors + network.json, or an
-    /// ensemble's ensemble.toml; default: `policies/default/` or `policies/raw/`).
+    /// Policy checkpoint directory for `auto`, `sac` or `raw` (actor.safetensors + network.json,
+    /// or an ensemble's ensemble.toml; default: the best shipped policy, `policies/default/` or
+    /// `policies/raw/`); an error with the methods that read no policy.
     #[arg(long)]
     checkpoint: Option<PathBuf>,
     /// Expert overriding the preset's and the policy's: gfoa, gfoa-plain, oracle, gradient,
@@ -96,9 +97,10 @@ fn main() -> Result<()> {
     }
     args.shield.apply(&mut config);
     let (method, checkpoint) = match common::base_method(&args.method) {
-        // The shipped policy behind the safety shield: the shield ends the policy's collisions
-        // and raises its success rate in every Table III row (docs/results.md).
-        "auto" => match common::best_shipped_policy() {
+        // The shipped policy (or the one `--checkpoint` names) behind the safety shield: the
+        // shield ends the policy's collisions and raises its success rate in every Table III
+        // row (docs/results.md).
+        "auto" => match args.checkpoint.clone().or_else(common::best_shipped_policy) {
             Some(dir) => (format!("sac{}", common::SHIELD_SUFFIX), Some(dir)),
             None => ("tradition".to_owned(), None),
         },
@@ -110,7 +112,16 @@ fn main() -> Result<()> {
             args.method.clone(),
             args.checkpoint.clone().or_else(common::shipped_raw_policy),
         ),
-        _ => (args.method.clone(), args.checkpoint.clone()),
+        other => {
+            if let Some(dir) = &args.checkpoint {
+                anyhow::bail!(
+                    "--checkpoint {} is for the methods that run a trained policy (auto, sac, \
+                     raw); `{other}` reads none",
+                    dir.display()
+                );
+            }
+            (args.method.clone(), None)
+        }
     };
     // A task file given with --config is taken as it is.
     if args.config.is_none() {
@@ -144,8 +155,13 @@ fn main() -> Result<()> {
         "method: {method}{}; preset: {}; guidance: {:?}{}",
         match (common::base_method(&args.method), &checkpoint) {
             ("auto", Some(dir)) => format!(
-                " (shipped trained policy {} behind the safety shield; `--method sac --checkpoint \
-                 {0}` for the policy alone)",
+                " ({} trained policy {} behind the safety shield; `--method sac --checkpoint \
+                 {1}` for the policy alone)",
+                if args.checkpoint.is_some() {
+                    "the"
+                } else {
+                    "shipped"
+                },
                 common::display_relative(dir)
             ),
             ("auto", None) => {

@@ -152,6 +152,9 @@ pub(crate) fn display_relative(path: &Path) -> String {
 }
 
 /// The shipped policies `search` prefers, best first (then [`shipped_policy`]):
+/// - `pooled-3m-peak-eighteen-ensemble`: the next one's fifteen actors and three runs of the
+///   P = 1 recipe trained with a fifth of the boxes under the LiDAR, chosen by the rule fixed
+///   before it ran (docs/training.md, "Session 31");
 /// - `pooled-3m-peak-fifteen-ensemble`: the next one's twelve actors and three runs of the same
 ///   recipe with a larger charge, chosen by the rule fixed before it ran (docs/training.md,
 ///   "Session 25");
@@ -179,7 +182,8 @@ pub(crate) fn display_relative(path: &Path) -> String {
 /// - `pooled-3m-wait-ensemble8`: eight runs of the recipe with separate encoders;
 /// - `pooled-3m-wait-ensemble4` and `pooled-3m-wait-ensemble`: its first four and three;
 /// - `pooled-3m-wait-avg` (its first member), `pooled-3m`, `pooled`.
-const SHIPPED_PREFERENCE: [&str; 15] = [
+const SHIPPED_PREFERENCE: [&str; 16] = [
+    "pooled-3m-peak-eighteen-ensemble",
     "pooled-3m-peak-fifteen-ensemble",
     "pooled-3m-peak-twelve-ensemble",
     "pooled-3m-peak-nine-ensemble",
