@@ -371,6 +371,11 @@ pub(crate) struct ShieldArgs {
     /// them; the shield before session 23).
     #[arg(long)]
     no_shield_evade_reverse: bool,
+    /// Let a parked robot's planned escape back away (an action outside the paper's four, tried
+    /// after them, so taken only where no plan as short uses them; off by default, and never in
+    /// Tradition's check).
+    #[arg(long)]
+    shield_escape_reverse: bool,
     /// Stay parked when no action passes the swept-footprint check, instead of turning out of
     /// the pocket after 2 s by a turn whose next step alone is clear (the check before session
     /// 5; the shield and Tradition).
@@ -395,6 +400,7 @@ impl ShieldArgs {
             .shield_evade_horizon_s
             .unwrap_or(shield.evade_horizon_s);
         shield.evade_reverse &= !self.no_shield_evade_reverse;
+        shield.escape_reverse |= self.shield_escape_reverse;
         config.vfh.step_fallback &= !self.no_step_fallback;
         if self.no_escape_plan {
             config.vfh.escape_plan_steps = 0;

@@ -155,6 +155,13 @@ pub struct ShieldConfig {
     /// behind the shield it lifts S_d by 7.6–8.8 points on the test seeds and changes one of
     /// 8,000 static episodes (docs/decisions.md).
     pub evade_reverse: bool,
+    /// A parked robot's planned escape may also back away ([`Action::Reverse`](gasnav_sim::Action::Reverse),
+    /// not one of the paper's actions): the search of
+    /// [`FootprintGuard::first_safe`](crate::FootprintGuard::first_safe) tries it after the
+    /// policy's moving actions, so a plan takes it only where no plan as short uses the four,
+    /// e.g. a robot wedged against a box too low for the LiDAR, whose every turn sweeps its
+    /// corners into what it remembers. Off in the default and for Tradition (session 31).
+    pub escape_reverse: bool,
 }
 
 impl ShieldConfig {
@@ -167,6 +174,7 @@ impl ShieldConfig {
         fallback_margin_m: 0.0,
         evade_horizon_s: 0.0,
         evade_reverse: false,
+        escape_reverse: false,
     };
 
     /// `true` when moved points are extrapolated.

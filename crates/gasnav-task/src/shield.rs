@@ -453,7 +453,8 @@ impl FootprintGuard {
     }
 
     /// The first action of the shortest sequence of at most [`VfhConfig::escape_plan_steps`]
-    /// moving actions whose every control period is clear of the near points by
+    /// moving actions (with [`ShieldConfig::escape_reverse`], backing away too, tried last)
+    /// whose every control period is clear of the near points by
     /// [`STEP_FALLBACK_MARGIN_M`] and that ends [`ESCAPE_PLAN_DISTANCE_M`] from here or where
     /// some moving action passes the full check without margin ([`FootprintGuard::is_safe`]),
     /// if there is one. A breadth-first search in the decision's frame over the scan it has
@@ -468,10 +469,12 @@ impl FootprintGuard {
         if depth_limit == 0 {
             return None;
         }
+        let backing = self.shield.escape_reverse.then_some(Action::Reverse);
         let moves: Vec<(Action, BodyVelocity)> = candidates
             .iter()
             .copied()
-            .filter(|&a| a != Action::Stop)
+            .filter(|&a| !matches!(a, Action::Stop | Action::Reverse))
+            .chain(backing)
             .map(|a| (a, BodyVelocity::from_wheels(robot, a.wheel_speeds())))
             .collect();
         let origin = Pose2::new(0.0, 0.0, 0.0);
@@ -1258,6 +1261,66 @@ mod tests {
         let mut guard = FootprintGuard::new(&no_wait).unwrap();
         guard.observe(&input(&info, &closed, &mount, &robot));
         assert_eq!(guard.plan_escape(&prefer_right, &robot), None);
+    }
+
+    /// A robot wedged in a pocket as deep as it is long: a wall 1 cm ahead and walls 1.5 cm
+    /// from each side along its whole length. Every turn sweeps a rear corner into a side wall
+    /// and going forward hits the front, so the four actions have no escape; backing away
+    /// does, and the shield takes it only with `escape_reverse`.
+    #[test]
+    fn a_wedged_robot_backs_out_only_with_escape_reverse() {
+        use Action::{Forward, Reverse, Stop, TurnLeft, TurnRight};
+        let robot = RobotModel::burger().unwrap();
+        let mount = robot.lidar_mount;
+        let info = StepInfo::empty();
+        let t = mount.translation.vector;
+        let f = robot.footprint;
+        let at = |x: f64, y: f64, z: f32| {
+            Point3::new((x - t.x) as f32, (y - t.y) as f32, z - t.z as f32)
+        };
+        let mut world = Vec::new();
+        for i in 0..=60 {
+            let y = f.min_y_m - 0.02 + f64::from(i) * 0.005;
+            world.extend([0.1_f32, 0.2].map(|z| at(f.max_x_m + 0.01, y, z)));
+        }
+        for i in 0..=30 {
+            let x = f.min_x_m + f64::from(i) * 0.005;
+            for y in [f.min_y_m - 0.015, f.max_y_m + 0.015] {
+                world.extend([0.1_f32, 0.2].map(|z| at(x, y, z)));
+            }
+        }
+        let no_wait = VfhConfig {
+            step_fallback_wait_steps: 0,
+            ..VfhConfig::default()
+        };
+        let guard = |escape_reverse: bool| {
+            let mut guard = FootprintGuard::new(&no_wait)
+                .unwrap()
+                .with_shield(ShieldConfig {
+                    escape_reverse,
+                    ..ShieldConfig::default()
+                })
+                .unwrap();
+            let origin = Pose2::new(0.0, 0.0, 0.0);
+            guard.observe(&input(
+                &info,
+                &seen_from(&world, &origin, &mount),
+                &mount,
+                &robot,
+            ));
+            guard
+        };
+        let policy = [Forward, TurnLeft, TurnRight];
+        let mut without = guard(false);
+        for a in MOVING {
+            assert!(!without.is_step_clear(a, &robot), "{a:?} is clear");
+        }
+        assert!(without.is_step_clear(Reverse, &robot));
+        assert_eq!(without.plan_escape(&policy, &robot), None);
+        assert_eq!(without.first_safe(&policy, &robot), Stop);
+        let mut with = guard(true);
+        assert_eq!(with.plan_escape(&policy, &robot), Some(Reverse));
+        assert_eq!(with.first_safe(&policy, &robot), Reverse);
     }
 
     #[test]
