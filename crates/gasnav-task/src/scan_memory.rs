@@ -155,12 +155,13 @@ pub struct ShieldConfig {
     /// behind the shield it lifts S_d by 7.6–8.8 points on the test seeds and changes one of
     /// 8,000 static episodes (docs/decisions.md).
     pub evade_reverse: bool,
-    /// A parked robot's planned escape may also back away ([`Action::Reverse`](gasnav_sim::Action::Reverse),
-    /// not one of the paper's actions): the search of
-    /// [`FootprintGuard::first_safe`](crate::FootprintGuard::first_safe) tries it after the
-    /// policy's moving actions, so a plan takes it only where no plan as short uses the four,
-    /// e.g. a robot wedged against a box too low for the LiDAR, whose every turn sweeps its
-    /// corners into what it remembers. Off in the default and for Tradition (session 31).
+    /// A parked robot's planned escape may also back away
+    /// ([`Action::Reverse`](gasnav_sim::Action::Reverse), not one of the paper's actions): the
+    /// search of [`FootprintGuard::first_safe`](crate::FootprintGuard::first_safe) tries it
+    /// after the policy's moving actions, so a plan takes it only where no plan as short uses
+    /// them, e.g. for a robot wedged between boxes, where every turn sweeps a corner of its
+    /// footprint into one (S_c's and S_m's shielded timeouts, session 31). Off in the default
+    /// and in Tradition's check.
     pub escape_reverse: bool,
 }
 
