@@ -161,7 +161,8 @@ pub struct ShieldConfig {
     /// after the policy's moving actions, so a plan takes it only where no plan as short uses
     /// them, e.g. for a robot wedged between boxes, where every turn sweeps a corner of its
     /// footprint into one (S_c's and S_m's shielded timeouts, session 31). Off in the default
-    /// and in Tradition's check.
+    /// and in Tradition's check: measured, it lowers both learnt methods' successes, since the
+    /// policy drives back into the wedge (docs/decisions.md).
     pub escape_reverse: bool,
 }
 
