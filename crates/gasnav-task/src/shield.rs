@@ -1160,6 +1160,12 @@ mod tests {
         );
     }
 
+    /// The base-frame point (x, y) at height z, as a point of the LiDAR on `mount`.
+    fn lidar_point(mount: &Isometry3<f64>, x: f64, y: f64, z: f32) -> Point3<f32> {
+        let t = mount.translation.vector;
+        Point3::new((x - t.x) as f32, (y - t.y) as f32, z - t.z as f32)
+    }
+
     /// `world` (base-frame points of the decision at the origin, as LiDAR points of
     /// `mount`) seen from `pose`.
     fn seen_from(world: &[Point3<f32>], pose: &Pose2, mount: &Isometry3<f64>) -> Vec<Point3<f32>> {
@@ -1187,11 +1193,8 @@ mod tests {
         let robot = RobotModel::burger().unwrap();
         let mount = robot.lidar_mount;
         let info = StepInfo::empty();
-        let t = mount.translation.vector;
         let f = robot.footprint;
-        let at = |x: f64, y: f64, z: f32| {
-            Point3::new((x - t.x) as f32, (y - t.y) as f32, z - t.z as f32)
-        };
+        let at = |x, y, z| lidar_point(&mount, x, y, z);
         let mut world = Vec::new();
         for i in 0..=110 {
             let y = -0.6 + f64::from(i) * 0.005;
@@ -1273,11 +1276,8 @@ mod tests {
         let robot = RobotModel::burger().unwrap();
         let mount = robot.lidar_mount;
         let info = StepInfo::empty();
-        let t = mount.translation.vector;
         let f = robot.footprint;
-        let at = |x: f64, y: f64, z: f32| {
-            Point3::new((x - t.x) as f32, (y - t.y) as f32, z - t.z as f32)
-        };
+        let at = |x, y, z| lidar_point(&mount, x, y, z);
         let mut world = Vec::new();
         for i in 0..=60 {
             let y = f.min_y_m - 0.02 + f64::from(i) * 0.005;
