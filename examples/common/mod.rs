@@ -376,6 +376,11 @@ pub(crate) struct ShieldArgs {
     /// Tradition's check).
     #[arg(long)]
     shield_escape_reverse: bool,
+    /// Let a parked robot follow its planned escape out of the pocket to the plan's end before
+    /// the policy drives again (each step re-checked; off by default, and never in Tradition's
+    /// check).
+    #[arg(long)]
+    shield_escape_follow: bool,
     /// Stay parked when no action passes the swept-footprint check, instead of turning out of
     /// the pocket after 2 s by a turn whose next step alone is clear (the check before session
     /// 5; the shield and Tradition).
@@ -401,6 +406,7 @@ impl ShieldArgs {
             .unwrap_or(shield.evade_horizon_s);
         shield.evade_reverse &= !self.no_shield_evade_reverse;
         shield.escape_reverse |= self.shield_escape_reverse;
+        shield.escape_follow |= self.shield_escape_follow;
         config.vfh.step_fallback &= !self.no_step_fallback;
         if self.no_escape_plan {
             config.vfh.escape_plan_steps = 0;

@@ -164,6 +164,15 @@ pub struct ShieldConfig {
     /// and in Tradition's check: measured, it lowers both learnt methods' successes, since the
     /// policy drives back into the wedge (docs/decisions.md).
     pub escape_reverse: bool,
+    /// A parked robot follows its planned escape to the plan's end instead of replanning at
+    /// every decision and handing control back after one step: the search of
+    /// [`FootprintGuard::first_safe`](crate::FootprintGuard::first_safe) then asks for a plan
+    /// that leaves the pocket ([`ESCAPE_PLAN_DISTANCE_M`](crate::ESCAPE_PLAN_DISTANCE_M) from
+    /// the parked pose) before one that ends where the full check passes, over the policy's
+    /// moving actions first and, with `escape_reverse`, backing away only where they have
+    /// none. Each step of the plan is re-checked on the new scan, and a step that fails it
+    /// replans. Off in the default and in Tradition's check.
+    pub escape_follow: bool,
 }
 
 impl ShieldConfig {
@@ -177,6 +186,7 @@ impl ShieldConfig {
         evade_horizon_s: 0.0,
         evade_reverse: false,
         escape_reverse: false,
+        escape_follow: false,
     };
 
     /// `true` when moved points are extrapolated.

@@ -234,6 +234,18 @@ pub struct FootprintGuard {
     still_points: Vec<Point2<f64>>,
     /// Decisions in a row in which no action passed the check.
     parked: u32,
+    /// The rest of the planned escape being followed ([`ShieldConfig::escape_follow`]), in
+    /// the frame of the robot's next decision.
+    escape: VecDeque<Action>,
+}
+
+/// Where a planned escape ends ([`FootprintGuard::first_safe`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum EscapeGoal {
+    /// [`ESCAPE_PLAN_DISTANCE_M`] from the parked pose: out of the pocket.
+    Leave,
+    /// That, or a pose where some moving action passes the full check without margin.
+    LeaveOrPass,
 }
 
 impl FootprintGuard {
@@ -256,6 +268,7 @@ impl FootprintGuard {
             evading: false,
             still_points: Vec::new(),
             parked: 0,
+            escape: VecDeque::new(),
         })
     }
 
@@ -268,6 +281,7 @@ impl FootprintGuard {
         shield.validate()?;
         self.shield = shield;
         self.memory.forget();
+        self.escape.clear();
         Ok(self)
     }
 
@@ -283,6 +297,7 @@ impl FootprintGuard {
         self.memory.forget();
         self.evading = false;
         self.parked = 0;
+        self.escape.clear();
     }
 
     /// Farthest a footprint point of `robot` can travel in the look-ahead, plus the margin, m:
@@ -422,14 +437,31 @@ impl FootprintGuard {
     /// With [`ShieldConfig::evade_horizon_s`], that answer then passes
     /// [`FootprintGuard::evade`]: an action a moved point is predicted to strike is replaced
     /// by the one it strikes latest.
+    ///
+    /// With [`ShieldConfig::escape_follow`], a found plan is followed to its end: its next
+    /// step comes before everything above while its control period stays clear of the new
+    /// scan by [`STEP_FALLBACK_MARGIN_M`], and a step that is not clear replans.
     #[must_use = "the action to execute"]
     pub fn first_safe(&mut self, candidates: &[Action], robot: &RobotModel) -> Action {
         let chosen = self.first_safe_of_scan(candidates, robot);
-        self.evade(chosen, candidates, robot)
+        let executed = self.evade(chosen, candidates, robot);
+        if executed != chosen {
+            self.escape.clear();
+        }
+        executed
     }
 
     /// [`FootprintGuard::first_safe`] before the evasion.
     fn first_safe_of_scan(&mut self, candidates: &[Action], robot: &RobotModel) -> Action {
+        if let Some(next) = self.escape.pop_front() {
+            if self.is_step_clear(next, robot) {
+                return next;
+            }
+            self.escape.clear();
+            if let Some(first) = self.follow_escape(candidates, robot) {
+                return first;
+            }
+        }
         if let Some(a) = first_passing(candidates, &self.margins(), |a, m| {
             self.is_safe(a, robot, m)
         }) {
@@ -441,7 +473,12 @@ impl FootprintGuard {
         if !(self.config.step_fallback && waited) {
             return Action::Stop;
         }
-        if let Some(first) = self.plan_escape(candidates, robot) {
+        let planned = if self.shield.escape_follow {
+            self.follow_escape(candidates, robot)
+        } else {
+            self.plan_escape(candidates, robot)
+        };
+        if let Some(first) = planned {
             return first;
         }
         candidates
@@ -464,12 +501,45 @@ impl FootprintGuard {
     /// Points beyond [`FootprintGuard::reach_m`] are not seen, so a plan is replanned at every
     /// decision from the new scan.
     fn plan_escape(&self, candidates: &[Action], robot: &RobotModel) -> Option<Action> {
+        let backing = self.shield.escape_reverse.then_some(Action::Reverse);
+        self.search_escape(candidates, backing, EscapeGoal::LeaveOrPass, robot)?
+            .first()
+            .copied()
+    }
+
+    /// [`ShieldConfig::escape_follow`]'s plan: the first found of the searches of
+    /// [`FootprintGuard::plan_escape`] over the moving actions of `candidates` to
+    /// [`EscapeGoal::Leave`], then to [`EscapeGoal::LeaveOrPass`], then the same two with
+    /// backing away added (with [`ShieldConfig::escape_reverse`]). Its first action is
+    /// returned and the rest kept, to be followed at the next decisions.
+    fn follow_escape(&mut self, candidates: &[Action], robot: &RobotModel) -> Option<Action> {
+        let backing = self.shield.escape_reverse.then_some(Action::Reverse);
+        let plan = [None, backing]
+            .into_iter()
+            .enumerate()
+            .filter(|&(i, b)| i == 0 || b.is_some())
+            .flat_map(|(_, b)| [(b, EscapeGoal::Leave), (b, EscapeGoal::LeaveOrPass)])
+            .find_map(|(b, goal)| self.search_escape(candidates, b, goal, robot))?;
+        let (&first, rest) = plan.split_first()?;
+        self.escape.clear();
+        self.escape.extend(rest);
+        Some(first)
+    }
+
+    /// The shortest plan of [`FootprintGuard::plan_escape`]'s search over the moving actions
+    /// of `candidates`, then `backing` if given, to `goal`.
+    fn search_escape(
+        &self,
+        candidates: &[Action],
+        backing: Option<Action>,
+        goal: EscapeGoal,
+        robot: &RobotModel,
+    ) -> Option<Vec<Action>> {
         let c = &self.config;
         let depth_limit = c.escape_plan_steps as usize;
         if depth_limit == 0 {
             return None;
         }
-        let backing = self.shield.escape_reverse.then_some(Action::Reverse);
         let moves: Vec<(Action, BodyVelocity)> = candidates
             .iter()
             .copied()
@@ -477,10 +547,13 @@ impl FootprintGuard {
             .chain(backing)
             .map(|a| (a, BodyVelocity::from_wheels(robot, a.wheel_speeds())))
             .collect();
+        // Every visited pose, with the index of the pose it was reached from and the action.
         let origin = Pose2::new(0.0, 0.0, 0.0);
+        let mut nodes: Vec<(Pose2, usize, Action)> = vec![(origin, 0, Action::Stop)];
         let mut seen = HashSet::from([origin.search_cell()]);
-        let mut queue = VecDeque::from([(origin, 0usize, Action::Stop)]);
-        while let Some((pose, depth, first)) = queue.pop_front() {
+        let mut queue = VecDeque::from([(0usize, 0usize)]);
+        while let Some((at, depth)) = queue.pop_front() {
+            let pose = nodes.get(at)?.0;
             for &(action, vel) in &moves {
                 if !self.sweep_clear(
                     robot,
@@ -491,20 +564,21 @@ impl FootprintGuard {
                 ) {
                     continue;
                 }
-                let first = if depth == 0 { action } else { first };
                 let next = integrate_unicycle(&pose, vel, c.safety_horizon_s);
                 if next.position().coords.norm() >= ESCAPE_PLAN_DISTANCE_M
-                    || MOVING
-                        .iter()
-                        .any(|&a| self.is_safe_at(&next, a, robot, 0.0))
+                    || (goal == EscapeGoal::LeaveOrPass
+                        && MOVING
+                            .iter()
+                            .any(|&a| self.is_safe_at(&next, a, robot, 0.0)))
                 {
-                    return Some(first);
+                    return Some(plan_to(&nodes, at, action));
                 }
                 if depth + 1 < depth_limit
                     && seen.len() < ESCAPE_PLAN_MAX_POSES
                     && seen.insert(next.search_cell())
                 {
-                    queue.push_back((next, depth + 1, first));
+                    nodes.push((next, at, action));
+                    queue.push_back((nodes.len() - 1, depth + 1));
                 }
             }
         }
@@ -670,6 +744,20 @@ impl FootprintGuard {
 }
 
 /// `true` when `p` lies in the footprint `f` grown by `m` at `pose` (`sin_cos` of its yaw).
+/// The actions from the search's origin (node 0) to node `at` of `nodes`, then `last`.
+fn plan_to(nodes: &[(Pose2, usize, Action)], mut at: usize, last: Action) -> Vec<Action> {
+    let mut plan = vec![last];
+    while at != 0 {
+        let Some(&(_, parent, action)) = nodes.get(at) else {
+            break;
+        };
+        plan.push(action);
+        at = parent;
+    }
+    plan.reverse();
+    plan
+}
+
 fn in_grown_footprint(
     f: &Footprint,
     m: f64,
@@ -1269,13 +1357,10 @@ mod tests {
     /// A robot wedged in a pocket as deep as it is long: a wall 1 cm ahead and walls 1.5 cm
     /// from each side along its whole length. Every turn sweeps a rear corner into a side wall
     /// and going forward hits the front, so the four actions have no escape; backing away
-    /// does, and the shield takes it only with `escape_reverse`.
-    #[test]
-    fn a_wedged_robot_backs_out_only_with_escape_reverse() {
-        use Action::{Forward, Reverse, Stop, TurnLeft, TurnRight};
-        let robot = RobotModel::burger().unwrap();
+    /// does, and the shield takes it only with `escape_reverse`. The side walls start
+    /// `side_from` x 5 mm ahead of the robot's rear.
+    fn wedged_world(robot: &RobotModel, side_from: i32) -> Vec<Point3<f32>> {
         let mount = robot.lidar_mount;
-        let info = StepInfo::empty();
         let f = robot.footprint;
         let at = |x, y, z| lidar_point(&mount, x, y, z);
         let mut world = Vec::new();
@@ -1283,32 +1368,48 @@ mod tests {
             let y = f.min_y_m - 0.02 + f64::from(i) * 0.005;
             world.extend([0.1_f32, 0.2].map(|z| at(f.max_x_m + 0.01, y, z)));
         }
-        for i in 0..=30 {
+        for i in side_from..=30 {
             let x = f.min_x_m + f64::from(i) * 0.005;
             for y in [f.min_y_m - 0.015, f.max_y_m + 0.015] {
                 world.extend([0.1_f32, 0.2].map(|z| at(x, y, z)));
             }
         }
+        world
+    }
+
+    /// A guard without the parked wait, with `shield`, that has observed `world` from `pose`.
+    fn wedged_guard(world: &[Point3<f32>], pose: &Pose2, shield: ShieldConfig) -> FootprintGuard {
+        let robot = RobotModel::burger().unwrap();
         let no_wait = VfhConfig {
             step_fallback_wait_steps: 0,
             ..VfhConfig::default()
         };
+        let mut guard = FootprintGuard::new(&no_wait)
+            .unwrap()
+            .with_shield(shield)
+            .unwrap();
+        let mount = robot.lidar_mount;
+        guard.observe(&input(
+            &StepInfo::empty(),
+            &seen_from(world, pose, &mount),
+            &mount,
+            &robot,
+        ));
+        guard
+    }
+
+    #[test]
+    fn a_wedged_robot_backs_out_only_with_escape_reverse() {
+        use Action::{Forward, Reverse, Stop, TurnLeft, TurnRight};
+        let robot = RobotModel::burger().unwrap();
+        let world = wedged_world(&robot, 0);
+        let origin = Pose2::new(0.0, 0.0, 0.0);
         let guard = |escape_reverse: bool| {
-            let mut guard = FootprintGuard::new(&no_wait)
-                .unwrap()
-                .with_shield(ShieldConfig {
-                    escape_reverse,
-                    ..ShieldConfig::default()
-                })
-                .unwrap();
-            let origin = Pose2::new(0.0, 0.0, 0.0);
-            guard.observe(&input(
-                &info,
-                &seen_from(&world, &origin, &mount),
-                &mount,
-                &robot,
-            ));
-            guard
+            let shield = ShieldConfig {
+                escape_reverse,
+                ..ShieldConfig::default()
+            };
+            wedged_guard(&world, &origin, shield)
         };
         let policy = [Forward, TurnLeft, TurnRight];
         let mut without = guard(false);
@@ -1321,6 +1422,56 @@ mod tests {
         let mut with = guard(true);
         assert_eq!(with.plan_escape(&policy, &robot), Some(Reverse));
         assert_eq!(with.first_safe(&policy, &robot), Reverse);
+    }
+
+    /// The wedge with side walls that start 2 cm ahead of the robot's rear: one step back, a
+    /// turn passes the full check, the replanning shield hands control back, and the turn
+    /// pivots the robot back into the wedge; with `escape_follow` the shield backs out of the
+    /// pocket first, one re-checked step at a time, and only then obeys the policy.
+    #[test]
+    fn escape_follow_backs_a_wedged_robot_out_of_the_pocket_before_obeying() {
+        use Action::{Forward, Reverse, TurnLeft, TurnRight};
+        let robot = RobotModel::burger().unwrap();
+        let world = wedged_world(&robot, 4);
+        let policy = [TurnLeft, Forward, TurnRight];
+        let period_s = VfhConfig::default().safety_horizon_s;
+        // The guard is kept across decisions (it holds the plan); each step brings a new scan.
+        let drive = |escape_follow: bool| {
+            let shield = ShieldConfig {
+                escape_reverse: true,
+                escape_follow,
+                ..ShieldConfig::default()
+            };
+            let mut pose = Pose2::new(0.0, 0.0, 0.0);
+            let mut guard = wedged_guard(&world, &pose, shield);
+            let mut taken = Vec::new();
+            for _ in 0..6 {
+                let mount = robot.lidar_mount;
+                guard.observe(&input(
+                    &StepInfo::empty(),
+                    &seen_from(&world, &pose, &mount),
+                    &mount,
+                    &robot,
+                ));
+                let a = guard.first_safe(&policy, &robot);
+                assert!(guard.is_step_clear(a, &robot), "{a:?} at {pose:?}");
+                let vel = BodyVelocity::from_wheels(&robot, a.wheel_speeds());
+                pose = integrate_unicycle(&pose, vel, period_s);
+                taken.push(a);
+            }
+            (taken, pose)
+        };
+        let (replanned, _) = drive(false);
+        assert_eq!(replanned.get(..3), Some(&[Reverse, TurnLeft, Reverse][..]));
+        let (followed, pose) = drive(true);
+        assert_eq!(
+            followed,
+            [Reverse, Reverse, Reverse, Reverse, TurnLeft, TurnLeft]
+        );
+        assert!(
+            pose.position().coords.norm() >= ESCAPE_PLAN_DISTANCE_M,
+            "{pose:?}"
+        );
     }
 
     #[test]
