@@ -178,6 +178,10 @@ struct TrainConfig {
     /// Range image E's maximum range override, m (`None` = the task default, 12 m): farther
     /// returns read as this range, and E is divided by it.
     range_normalisation_m: Option<f64>,
+    /// Write the still points that dropped below the LiDAR's lowest beam into E for this long
+    /// of moving time, s (gasnav-task's `image.low_memory_s`; not in the paper). `None` = not
+    /// at all (the paper's E).
+    low_memory_s: Option<f64>,
     /// Train with gasnav-task's safety shield in the loop (not in the paper): an action the
     /// swept-footprint check rejects is replaced by a safe one, and the agent, which learns
     /// from its own choice, is charged this much reward for the replacement. The periodic
@@ -257,6 +261,7 @@ impl Default for TrainConfig {
             reward: None,
             guidance_normalisation_m: None,
             range_normalisation_m: None,
+            low_memory_s: None,
             shield_penalty: None,
             unsafe_action_penalty: None,
             success_reward: None,
@@ -395,6 +400,10 @@ struct Args {
     /// Range image E's maximum range, m (E = min(range, this) / this).
     #[arg(long)]
     range_normalisation_m: Option<f64>,
+    /// Mark the still points that dropped below the LiDAR's lowest beam in E's lowest row, kept
+    /// this long of moving time, s (not in the paper; 10 is the shield's blind-spot memory).
+    #[arg(long)]
+    low_memory_s: Option<f64>,
     /// Reward safe distance L_d, m of footprint clearance (paper 0.6 m, centre to centre).
     #[arg(long)]
     safe_distance_m: Option<f64>,
@@ -533,6 +542,7 @@ impl Args {
         c.lidar_columns = self.lidar_columns.or(c.lidar_columns);
         c.guidance_normalisation_m = self.guidance_normalisation_m.or(c.guidance_normalisation_m);
         c.range_normalisation_m = self.range_normalisation_m.or(c.range_normalisation_m);
+        c.low_memory_s = self.low_memory_s.or(c.low_memory_s);
         c.shield_penalty = self.shield_penalty.or(c.shield_penalty);
         c.unsafe_action_penalty = self.unsafe_action_penalty.or(c.unsafe_action_penalty);
         c.success_reward = self.success_reward.or(c.success_reward);
@@ -614,6 +624,9 @@ fn phases(c: &TrainConfig) -> Result<Vec<CurriculumPhase>> {
         }
         if let Some(d) = c.range_normalisation_m {
             t.image.range.max_range_m = d;
+        }
+        if let Some(s) = c.low_memory_s {
+            t.image.low_memory_s = s;
         }
         if let Some(r) = c.success_reward {
             t.episode.success_reward = r;

@@ -283,6 +283,56 @@ impl RangeImageEncoder {
         })
     }
 
+    /// Writes `point` (`velodyne` frame), which may lie below the image's elevation window, into
+    /// the lowest row of an encoded `image` at its azimuth: the pixel keeps the nearer of its
+    /// value and the point's range (normalised as the image is). For what a sensor cannot see
+    /// but remembers, such as obstacles that dropped below the lowest beam as the robot drew
+    /// near. Returns whether a pixel was written: a point that [`encode`](Self::encode) would
+    /// drop for its range or its azimuth is not.
+    ///
+    /// # Errors
+    /// [`EncodeError::BufferLength`] if `image` has the wrong length.
+    pub fn mark_lowest_row(&self, point: &Point3<f32>, image: &mut [f32]) -> Result<bool> {
+        if image.len() != self.image_len() {
+            return Err(EncodeError::BufferLength {
+                what: "range image",
+                expected: self.image_len(),
+                actual: image.len(),
+            });
+        }
+        let range = point.coords.norm();
+        if !(range > self.min_range && range <= self.max_range) {
+            return Ok(false);
+        }
+        // The column with `encode`'s arithmetic: a point of the same azimuth in the middle of
+        // the lowest row, halfway through the range window.
+        let horizontal = point.x.hypot(point.y);
+        if horizontal <= 0.0 {
+            return Ok(false);
+        }
+        let elevation = self.elevation_min + 0.5 / self.rows_per_rad;
+        let along = 0.5 * (self.min_range + self.max_range) * elevation.cos() / horizontal;
+        let (index, _) = self.bin(
+            point.x * along,
+            point.y * along,
+            horizontal * along * elevation.tan(),
+        );
+        if index == DROPPED {
+            return Ok(false);
+        }
+        let column = index as usize % self.config.columns;
+        let value = if self.config.normalise {
+            range / self.max_range
+        } else {
+            range
+        };
+        let Some(pixel) = image.get_mut(column) else {
+            return Ok(false);
+        };
+        *pixel = pixel.min(value);
+        Ok(true)
+    }
+
     /// Flat index `row * columns + column` (or [`DROPPED`]) and range of one point.
     #[inline(always)]
     fn bin(&self, x: f32, y: f32, z: f32) -> (u32, f32) {

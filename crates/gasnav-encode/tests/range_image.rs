@@ -322,3 +322,49 @@ fn config_round_trips_through_toml() {
     assert_eq!(partial.columns, 180);
     assert_eq!(partial.rows, 16);
 }
+
+#[test]
+fn a_point_below_the_window_marks_the_lowest_row_of_its_column_if_nearer() {
+    let enc = RangeImageEncoder::new(RangeImageConfig {
+        columns: 360,
+        max_range_m: 4.0,
+        normalise: true,
+        ..RangeImageConfig::default()
+    })
+    .unwrap();
+    let wall = [Point3::new(2.0_f32, 0.0, 0.0), Point3::new(0.0, 2.0, 0.0)];
+    let mut image = vec![0.0_f32; enc.image_len()];
+    enc.encode(&wall, &mut image).unwrap();
+    let unmarked = image.clone();
+    // 0.3 m ahead-left at 45 deg, 0.15 m below the sensor: about -26.6 deg, below the -16 deg
+    // edge of the window, so `encode` drops it and `pixel_of` has no pixel for it.
+    let low = Point3::new(0.3_f32 / 2.0_f32.sqrt(), 0.3 / 2.0_f32.sqrt(), -0.15);
+    assert_eq!(enc.pixel_of(&low), None);
+    assert!(enc.mark_lowest_row(&low, &mut image).unwrap());
+    let column = enc
+        .pixel_of(&Point3::new(low.x, low.y, 0.0))
+        .unwrap()
+        .column;
+    assert_eq!(column, 225, "45 deg is column 225 of 360 from -180 deg");
+    let range = low.coords.norm() / 4.0;
+    assert!((image[column] - range).abs() < 1e-6, "{}", image[column]);
+    for (i, (&a, &b)) in image.iter().zip(&unmarked).enumerate() {
+        if i != column {
+            assert_eq!(a.to_bits(), b.to_bits(), "pixel {i}");
+        }
+    }
+    // A farther mark keeps the nearer value; out-of-range and straight-down points mark nothing.
+    let far = Point3::new(low.x * 10.0, low.y * 10.0, -0.15);
+    assert!(enc.mark_lowest_row(&far, &mut image).unwrap());
+    assert!((image[column] - range).abs() < 1e-6);
+    let before = image.clone();
+    for p in [
+        Point3::new(10.0_f32, 0.0, -0.1),
+        Point3::new(0.0, 0.0, -0.2),
+        Point3::new(f32::NAN, 0.0, -0.1),
+    ] {
+        assert!(!enc.mark_lowest_row(&p, &mut image).unwrap(), "{p:?}");
+    }
+    assert_eq!(image, before);
+    assert!(enc.mark_lowest_row(&low, &mut image[1..]).is_err());
+}

@@ -216,6 +216,14 @@ pub struct ImageConfig {
     pub concentration: ConcentrationImageConfig,
     /// Frames a policy reads per decision (count; the paper: 3).
     pub history: usize,
+    /// How long still points that dropped below the LiDAR's lowest beam are remembered and
+    /// written into E, s of the robot's moving time (0 = not at all, the paper's E). Not in the
+    /// paper: a box lower than the LiDAR vanishes from the scan as the robot nears it, and a
+    /// policy that reads E alone then drives into it. With this, the points the safety
+    /// shield's blind-spot memory keeps (`scan_memory.rs`; the band of `[vfh]`) mark the
+    /// lowest row of E at their azimuth with their range, where nearer than what the beam saw
+    /// ([`RangeImageEncoder::mark_lowest_row`](gasnav_encode::RangeImageEncoder::mark_lowest_row)).
+    pub low_memory_s: f64,
 }
 
 impl Default for ImageConfig {
@@ -232,6 +240,7 @@ impl Default for ImageConfig {
             guidance: GuidanceConfig::default(),
             concentration: ConcentrationImageConfig::default(),
             history: 3,
+            low_memory_s: 0.0,
         }
     }
 }
@@ -491,6 +500,13 @@ impl TaskConfig {
             .map_err(|e| invalid("image.concentration", e))?;
         if self.image.history == 0 {
             return Err(invalid("image.history", "must be at least 1"));
+        }
+        let m = self.image.low_memory_s;
+        if !(m.is_finite() && m >= 0.0) {
+            return Err(invalid(
+                "image.low_memory_s",
+                "must be finite and non-negative",
+            ));
         }
         self.reward.validate().map_err(|e| invalid("reward", e))?;
         if self.episode.max_steps == 0 {

@@ -31,6 +31,7 @@ use crate::config::{
 };
 use crate::error::{Result, TaskError};
 use crate::info::{RingReading, StepInfo};
+use crate::low_memory::LowPointMemory;
 use crate::metrics::{EpisodeOutcome, EpisodeSummary};
 use crate::seeds::{Component, EVALUATION_SEED_BIT, component_rng, component_seed};
 use gasnav_encode::{
@@ -158,6 +159,8 @@ pub struct GasSearchEnv {
     seed_role: SeedRole,
     /// Redraws starts the robot cannot leave (`None` when `episode.start_escape_steps` is 0).
     escape: Option<EscapeCheck>,
+    /// Marks what dropped below the lowest beam in E (`None` when `image.low_memory_s` is 0).
+    low_memory: Option<LowPointMemory>,
     episode: Option<Episode>,
 }
 
@@ -233,6 +236,12 @@ impl GasSearchEnv {
             0 => None,
             steps => Some(EscapeCheck::new(&robot, &config.world, steps as usize)?),
         };
+        let low_memory = (config.image.low_memory_s > 0.0).then(|| {
+            LowPointMemory::new(
+                config.image.low_memory_s,
+                (config.vfh.band_min_m, config.vfh.band_max_m),
+            )
+        });
         let n = config.sensors.count;
         Ok(Self {
             frame: vec![0.0; spec.frame_len()],
@@ -243,6 +252,7 @@ impl GasSearchEnv {
             info: StepInfo::empty(),
             seed_role: SeedRole::Any,
             escape,
+            low_memory,
             episode: None,
             caster: FastCaster::new(),
             config,
@@ -487,6 +497,16 @@ impl GasSearchEnv {
         let n = self.range.image_len();
         let (e, rest) = self.frame.split_at_mut(n);
         self.range.encode(self.scan.ranges_m(), e)?;
+        if let Some(memory) = self.low_memory.as_mut() {
+            memory.mark(
+                &self.info,
+                self.scan.points(),
+                &self.robot.lidar_mount,
+                &self.config.lidar,
+                self.range.encoder(),
+                e,
+            )?;
+        }
         let mut rest = rest.chunks_exact_mut(n);
         if mode.has_guidance_image()
             && let Some(k) = rest.next()
@@ -526,6 +546,9 @@ impl GasSearchEnv {
     fn reset_inner(&mut self, seed: u64) -> Result<()> {
         let seed = self.seed_role.apply(seed);
         self.episode = None;
+        if let Some(memory) = self.low_memory.as_mut() {
+            memory.forget();
+        }
         let scene_seed = component_seed(seed, Component::Scene);
         let escape = self.escape.as_ref();
         let scene =
@@ -773,5 +796,42 @@ mod tests {
                 break;
             }
         }
+    }
+    /// With `image.low_memory_s`, E differs from the paper's only in its lowest row, and only
+    /// where a remembered low point is nearer; the rest of the frame and the episode are the
+    /// same. Driving straight at the boxes of S_c (a fifth lower than the LiDAR) marks some.
+    #[test]
+    fn low_memory_changes_only_the_lowest_row_of_e_and_only_nearer() {
+        let paper = preset_config("sc-4x4-30").unwrap();
+        let mut marked = paper.clone();
+        marked.image.low_memory_s = 10.0;
+        let columns = paper.image.range.columns;
+        let (mut a, mut b) = (
+            GasSearchEnv::new(paper).unwrap(),
+            GasSearchEnv::new(marked).unwrap(),
+        );
+        let mut lower = 0;
+        for seed in 0..6 {
+            a.reset(seed).unwrap();
+            b.reset(seed).unwrap();
+            for t in 0..60 {
+                let (fa, fb) = (a.frame(), b.frame());
+                for (i, (&x, &y)) in fa.iter().zip(fb).enumerate() {
+                    if i < columns {
+                        assert!(y <= x, "seed {seed} step {t} pixel {i}: {y} > {x}");
+                        lower += usize::from(y < x);
+                    } else {
+                        assert_eq!(x.to_bits(), y.to_bits(), "seed {seed} step {t} value {i}");
+                    }
+                }
+                let (sa, sb) = (a.step(0).unwrap(), b.step(0).unwrap());
+                assert_eq!(sa.reward.to_bits(), sb.reward.to_bits());
+                assert_eq!(sa.done(), sb.done());
+                if sa.done() {
+                    break;
+                }
+            }
+        }
+        assert!(lower > 0, "no remembered low point was marked");
     }
 }

@@ -8,6 +8,7 @@ mod episode_csv;
 mod error;
 mod evaluate;
 mod info;
+mod low_memory;
 mod metrics;
 mod paired;
 mod policy;

@@ -408,6 +408,12 @@ impl ScanMemory {
         self.predicted
     }
 
+    /// The heights (m) of the remembered hidden points the last update appended after the
+    /// predicted ones, in their order.
+    pub(crate) fn hidden_heights(&self) -> impl ExactSizeIterator<Item = f64> + '_ {
+        self.hidden.iter().map(|seen| seen.z_m)
+    }
+
     /// Appends to `points` (band points of the scan of `info`, `base_footprint` frame, within
     /// `reach_m`; `heights_m` are their heights) the predicted positions of those that moved
     /// since the previous call and the remembered points now hidden below the lowest beam, then
