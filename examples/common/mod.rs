@@ -371,16 +371,14 @@ pub(crate) struct ShieldArgs {
     /// them; the shield before session 23).
     #[arg(long)]
     no_shield_evade_reverse: bool,
-    /// Let a parked robot's planned escape back away (an action outside the paper's four, tried
-    /// after them, so taken only where no plan as short uses them; off by default, and never in
-    /// Tradition's check).
+    /// Do not let a parked robot's planned escape back away (an action outside the paper's
+    /// four, searched only where they have no plan; the shield before session 32).
     #[arg(long)]
-    shield_escape_reverse: bool,
-    /// Let a parked robot follow its planned escape out of the pocket to the plan's end before
-    /// the policy drives again (each step re-checked; off by default, and never in Tradition's
-    /// check).
+    no_shield_escape_reverse: bool,
+    /// Do not follow a parked robot's planned escape out of the pocket: replan at every
+    /// decision and hand control back once an action passes (the shield before session 32).
     #[arg(long)]
-    shield_escape_follow: bool,
+    no_shield_escape_follow: bool,
     /// Stay parked when no action passes the swept-footprint check, instead of turning out of
     /// the pocket after 2 s by a turn whose next step alone is clear (the check before session
     /// 5; the shield and Tradition).
@@ -405,8 +403,8 @@ impl ShieldArgs {
             .shield_evade_horizon_s
             .unwrap_or(shield.evade_horizon_s);
         shield.evade_reverse &= !self.no_shield_evade_reverse;
-        shield.escape_reverse |= self.shield_escape_reverse;
-        shield.escape_follow |= self.shield_escape_follow;
+        shield.escape_reverse &= !self.no_shield_escape_reverse;
+        shield.escape_follow &= !self.no_shield_escape_follow;
         config.vfh.step_fallback &= !self.no_step_fallback;
         if self.no_escape_plan {
             config.vfh.escape_plan_steps = 0;

@@ -160,9 +160,10 @@ pub struct ShieldConfig {
     /// search of [`FootprintGuard::first_safe`](crate::FootprintGuard::first_safe) tries it
     /// after the policy's moving actions, so a plan takes it only where no plan as short uses
     /// them, e.g. for a robot wedged between boxes, where every turn sweeps a corner of its
-    /// footprint into one (S_c's and S_m's shielded timeouts, session 31). Off in the default
-    /// and in Tradition's check: measured, it lowers both learnt methods' successes, since the
-    /// policy drives back into the wedge (docs/decisions.md).
+    /// footprint into one (S_c's and S_m's shielded timeouts, session 31). On in the default
+    /// since session 32, together with `escape_follow`; never in Tradition's check. Alone
+    /// (session 31) it lowers both learnt methods' successes, since the policy drives back
+    /// into the wedge after one step (docs/decisions.md).
     pub escape_reverse: bool,
     /// A parked robot follows its planned escape to the plan's end instead of replanning at
     /// every decision and handing control back after one step: the search of
@@ -171,7 +172,9 @@ pub struct ShieldConfig {
     /// the parked pose) before one that ends where the full check passes, over the policy's
     /// moving actions first and, with `escape_reverse`, backing away only where they have
     /// none. Each step of the plan is re-checked on the new scan, and a step that fails it
-    /// replans. Off in the default and in Tradition's check.
+    /// replans. On in the default since session 32, where with `escape_reverse` it lifts both
+    /// learnt methods' shielded successes on held-out episodes (docs/decisions.md); never in
+    /// Tradition's check.
     pub escape_follow: bool,
 }
 
@@ -257,7 +260,8 @@ impl Default for ShieldConfig {
     /// A quarter second ahead (half a control period; 0.5 s until session 15, which cost S_d
     /// successes on held-out episodes, docs/decisions.md), still within 2 cm, obstacles up to
     /// 0.3 m/s (S_d's movers drive at 0.05–0.15 m/s); blind-spot points remembered for 10 s;
-    /// movers evaded 3 s ahead, backing away when that is struck latest.
+    /// movers evaded 3 s ahead, backing away when that is struck latest; a parked robot's
+    /// planned escape followed out of the pocket, backing away where nothing else leads out.
     fn default() -> Self {
         Self {
             lookahead_s: SHIELD_LOOKAHEAD_S,
@@ -265,6 +269,8 @@ impl Default for ShieldConfig {
             fallback_margin_m: 0.005,
             evade_horizon_s: SHIELD_EVADE_HORIZON_S,
             evade_reverse: true,
+            escape_reverse: true,
+            escape_follow: true,
             ..Self::STILL_SCAN
         }
     }

@@ -15,10 +15,15 @@
 //! lets a learned policy be compared with and without one (docs/decisions.md): the shield takes
 //! the wrapped policy's ranking of the four actions ([`Policy::rank`]) and executes the first
 //! that is safe with the margin, else the first that is safe with a 5 mm margin, else with
-//! none, else, after four parked decisions, the first action of the shortest plan of a few
-//! steps out of the pocket (the planned escape), else the first turn whose next step alone is
-//! clear (the step fallback, [`FootprintGuard::first_safe`]), else `Stop`. `Stop` is tried
-//! only when the policy itself chose it. With [`ShieldConfig::evade_horizon_s`], an answer
+//! none, else, after four parked decisions, the shortest plan of a few steps out of the pocket
+//! (the planned escape), else the first turn whose next step alone is clear (the step
+//! fallback, [`FootprintGuard::first_safe`]), else `Stop`. `Stop` is tried only when the policy
+//! itself chose it. The shield follows its plan to the end, each step re-checked, before the
+//! policy drives again, and the plan may back away ([`Action::Reverse`]) where the moving
+//! actions have none ([`ShieldConfig::escape_follow`], [`ShieldConfig::escape_reverse`]; since
+//! session 32): a robot wedged between boxes too low for the LiDAR otherwise backs out one
+//! step and is driven straight back in. Tradition's check replans at every decision and never
+//! backs away. With [`ShieldConfig::evade_horizon_s`], an answer
 //! that a moving obstacle is predicted to strike (a parked robot in a mover's way, say) gives
 //! way to the action it strikes latest ([`FootprintGuard::evade`]), backing away
 //! ([`Action::Reverse`], which no policy outputs) with [`ShieldConfig::evade_reverse`]. The
@@ -928,13 +933,28 @@ mod tests {
         }
     }
 
+    /// A guard with the shield's parked-robot escape of sessions 15–31 (and Tradition's): the
+    /// plan replanned at every decision, never backing away. What the step-fallback tests pin.
+    fn replanning(config: &VfhConfig) -> FootprintGuard {
+        let shield = ShieldConfig {
+            escape_reverse: false,
+            escape_follow: false,
+            ..ShieldConfig::default()
+        };
+        FootprintGuard::new(config)
+            .unwrap()
+            .with_shield(shield)
+            .unwrap()
+    }
+
     #[test]
     fn a_safe_choice_passes_and_an_unsafe_one_is_replaced_by_the_next_safe_preference() {
         let robot = RobotModel::burger().unwrap();
         let mount = robot.lidar_mount;
         let mut info = StepInfo::empty();
         info.goal = Point2::new(2.0, 0.0);
-        let mut shield = Shielded::new(Fixed(Action::Forward), &VfhConfig::default()).unwrap();
+        let mut shield =
+            Shielded::with_guard(Fixed(Action::Forward), replanning(&VfhConfig::default()));
         assert_eq!(shield.name(), "fixed+shield");
         assert_eq!(
             shield.act(&input(&info, &[], &mount, &robot)).unwrap(),
@@ -945,7 +965,7 @@ mod tests {
         // the front corners forward): nothing passes the check, and the step fallback takes
         // the first turn whose next step alone stays clear.
         let near = wall(0.1, &mount);
-        let mut guard = FootprintGuard::new(&VfhConfig::default()).unwrap();
+        let mut guard = replanning(&VfhConfig::default());
         guard.observe(&input(&info, &near, &mount, &robot));
         for a in [Action::Forward, Action::TurnLeft, Action::TurnRight] {
             assert!(!guard.is_safe(a, &robot, 0.0), "{a:?}");
@@ -963,6 +983,16 @@ mod tests {
             shield.act(&input(&info, &near, &mount, &robot)).unwrap(),
             Action::TurnLeft
         );
+        // The default shield plans its way out of the pocket and follows the plan: here it backs
+        // away from the wall, since no plan of the four leaves within its few steps.
+        let mut default = Shielded::new(Fixed(Action::Forward), &VfhConfig::default()).unwrap();
+        // (The test's scan does not move with the robot; the plan is four steps back.)
+        let taken: Vec<Action> = (0..wait + 4)
+            .map(|_| default.act(&input(&info, &near, &mount, &robot)).unwrap())
+            .collect();
+        let mut expected = vec![Action::Stop; wait as usize];
+        expected.extend([Action::Reverse; 4]);
+        assert_eq!(taken, expected);
         // A thin post 0.2 m ahead: forward would reach it within the look-ahead, a turn
         // (the next preference) clears it.
         let t = mount.translation.vector;
@@ -1185,7 +1215,7 @@ mod tests {
             corner_at(Forward, 0.7, f.max_x_m, 0.0),
         ];
         let observed = |config: &VfhConfig, scan: &[Point3<f32>]| {
-            let mut guard = FootprintGuard::new(config).unwrap();
+            let mut guard = replanning(config);
             guard.observe(&input(&info, scan, &mount, &robot));
             guard
         };
@@ -1298,7 +1328,7 @@ mod tests {
             ..VfhConfig::default()
         };
         let observed = |config: &VfhConfig, pose: &Pose2| {
-            let mut guard = FootprintGuard::new(config).unwrap();
+            let mut guard = replanning(config);
             guard.observe(&input(
                 &info,
                 &seen_from(&world, pose, &mount),
