@@ -159,7 +159,8 @@ pub struct ShieldConfig {
     /// ([`Action::Reverse`](gasnav_sim::Action::Reverse), not one of the paper's actions): the
     /// search of [`FootprintGuard::first_safe`](crate::FootprintGuard::first_safe) tries it
     /// after the policy's moving actions, so a plan takes it only where no plan as short uses
-    /// them, e.g. for a robot wedged between boxes, where every turn sweeps a corner of its
+    /// them (with `escape_follow`, only where they have no plan at all), e.g. for a robot
+    /// wedged between boxes, where every turn sweeps a corner of its
     /// footprint into one (S_c's and S_m's shielded timeouts, session 31). On in the default
     /// since session 32, together with `escape_follow`; never in Tradition's check. Alone
     /// (session 31) it lowers both learnt methods' successes, since the policy drives back

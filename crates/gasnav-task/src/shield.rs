@@ -518,12 +518,17 @@ impl FootprintGuard {
     /// backing away added (with [`ShieldConfig::escape_reverse`]). Its first action is
     /// returned and the rest kept, to be followed at the next decisions.
     fn follow_escape(&mut self, candidates: &[Action], robot: &RobotModel) -> Option<Action> {
+        use EscapeGoal::{Leave, LeaveOrPass};
         let backing = self.shield.escape_reverse.then_some(Action::Reverse);
-        let plan = [None, backing]
+        let searches = [
+            (None, Leave),
+            (None, LeaveOrPass),
+            (backing, Leave),
+            (backing, LeaveOrPass),
+        ];
+        let plan = searches
             .into_iter()
-            .enumerate()
-            .filter(|&(i, b)| i == 0 || b.is_some())
-            .flat_map(|(_, b)| [(b, EscapeGoal::Leave), (b, EscapeGoal::LeaveOrPass)])
+            .take(if backing.is_some() { 4 } else { 2 })
             .find_map(|(b, goal)| self.search_escape(candidates, b, goal, robot))?;
         let (&first, rest) = plan.split_first()?;
         self.escape.clear();
@@ -748,7 +753,6 @@ impl FootprintGuard {
     }
 }
 
-/// `true` when `p` lies in the footprint `f` grown by `m` at `pose` (`sin_cos` of its yaw).
 /// The actions from the search's origin (node 0) to node `at` of `nodes`, then `last`.
 fn plan_to(nodes: &[(Pose2, usize, Action)], mut at: usize, last: Action) -> Vec<Action> {
     let mut plan = vec![last];
@@ -763,6 +767,7 @@ fn plan_to(nodes: &[(Pose2, usize, Action)], mut at: usize, last: Action) -> Vec
     plan
 }
 
+/// `true` when `p` lies in the footprint `f` grown by `m` at `pose` (`sin_cos` of its yaw).
 fn in_grown_footprint(
     f: &Footprint,
     m: f64,
