@@ -121,16 +121,9 @@ impl LowPointMemory {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::test_support::step_info;
     use gasnav_encode::RangeImageConfig;
     use gasnav_sim::{Pose2, RobotModel};
-
-    fn info(step: u32, pose: Pose2) -> StepInfo {
-        let mut info = StepInfo::empty();
-        info.step = step;
-        info.time_s = 0.5 * f64::from(step);
-        info.pose = pose;
-        info
-    }
 
     /// The face of a 0.08 m box across the robot's path, `x_m` ahead (`base_footprint`), as the
     /// LiDAR sees it (`velodyne` frame).
@@ -168,7 +161,14 @@ mod tests {
         let mut image = encoded(&far);
         let origin = Pose2::new(0.0, 0.0, 0.0);
         let marked = memory
-            .mark(&info(1, origin), &far, &mount, &lidar, &encoder, &mut image)
+            .mark(
+                &step_info(1, origin),
+                &far,
+                &mount,
+                &lidar,
+                &encoder,
+                &mut image,
+            )
             .unwrap();
         assert_eq!(marked, 0);
         assert_eq!(image, encoded(&far));
@@ -177,7 +177,14 @@ mod tests {
         let close = Pose2::new(0.35, 0.0, 0.0);
         let mut image = encoded(&[]);
         let marked = memory
-            .mark(&info(2, close), &[], &mount, &lidar, &encoder, &mut image)
+            .mark(
+                &step_info(2, close),
+                &[],
+                &mount,
+                &lidar,
+                &encoder,
+                &mut image,
+            )
             .unwrap();
         assert!(marked > 0);
         let ahead = encoder
@@ -201,7 +208,14 @@ mod tests {
         memory.forget();
         let mut image = encoded(&[]);
         let marked = memory
-            .mark(&info(0, close), &[], &mount, &lidar, &encoder, &mut image)
+            .mark(
+                &step_info(0, close),
+                &[],
+                &mount,
+                &lidar,
+                &encoder,
+                &mut image,
+            )
             .unwrap();
         assert_eq!(marked, 0);
         assert_eq!(image, empty);

@@ -723,7 +723,7 @@ impl ScanMemory {
 mod tests {
     use super::*;
     use crate::shield::FootprintGuard;
-    use crate::test_support::input;
+    use crate::test_support::{input, step_info};
     use crate::vfh::VfhConfig;
     use gasnav_sim::{Action, Pose2, RobotModel};
     use nalgebra::Point3;
@@ -734,14 +734,6 @@ mod tests {
     const LOW_M: f64 = 0.08;
 
     const MOVING_ACTIONS: [Action; 3] = [Action::Forward, Action::TurnLeft, Action::TurnRight];
-
-    fn info(step: u32, pose: Pose2) -> StepInfo {
-        let mut info = StepInfo::empty();
-        info.step = step;
-        info.time_s = 0.5 * f64::from(step);
-        info.pose = pose;
-        info
-    }
 
     fn view() -> LidarView {
         let robot = RobotModel::burger().unwrap();
@@ -799,9 +791,9 @@ mod tests {
     fn a_face_driving_at_the_robot_is_extrapolated_along_its_motion() {
         let mut memory = ScanMemory::default();
         let pose = Pose2::new(0.0, 0.0, 0.0);
-        assert!(added(&mut memory, &info(1, pose), &face(0.42), HIGH_M).is_empty());
+        assert!(added(&mut memory, &step_info(1, pose), &face(0.42), HIGH_M).is_empty());
         // 8 cm in 0.5 s toward the robot: 0.16 m/s, so 0.08 m in the 0.5 s look-ahead, 2 cm apart.
-        let ahead = added(&mut memory, &info(2, pose), &face(0.34), HIGH_M);
+        let ahead = added(&mut memory, &step_info(2, pose), &face(0.34), HIGH_M);
         assert_eq!(ahead.len(), 21 * 4);
         let nearest = ahead.iter().map(|p| p.x).fold(f64::INFINITY, f64::min);
         approx::assert_relative_eq!(nearest, 0.26, epsilon = 1e-9);
@@ -814,8 +806,8 @@ mod tests {
         // as the robot drives.
         let mut memory = ScanMemory::default();
         let pose = Pose2::new(0.0, 0.0, 0.0);
-        assert!(added(&mut memory, &info(1, pose), &face(0.52), LOW_M).is_empty());
-        assert!(added(&mut memory, &info(2, pose), &face(0.44), LOW_M).is_empty());
+        assert!(added(&mut memory, &step_info(1, pose), &face(0.52), LOW_M).is_empty());
+        assert!(added(&mut memory, &step_info(2, pose), &face(0.44), LOW_M).is_empty());
     }
 
     /// A mover's position and velocity.
@@ -851,7 +843,7 @@ mod tests {
                 let heights = vec![HIGH_M; all.len()];
                 memory.update(
                     &config,
-                    &info(step, *pose),
+                    &step_info(step, *pose),
                     &view(),
                     &mut all,
                     &heights,
@@ -987,7 +979,7 @@ mod tests {
         .enumerate()
         {
             let step = u32::try_from(step).unwrap();
-            assert!(added(&mut memory, &info(step, pose), &wall, HIGH_M).is_empty());
+            assert!(added(&mut memory, &step_info(step, pose), &wall, HIGH_M).is_empty());
         }
     }
 
@@ -995,16 +987,16 @@ mod tests {
     fn newly_seen_points_and_unrelated_scans_predict_nothing() {
         let mut memory = ScanMemory::default();
         let pose = Pose2::new(0.0, 0.0, 0.0);
-        assert!(added(&mut memory, &info(1, pose), &face(0.42), HIGH_M).is_empty());
+        assert!(added(&mut memory, &step_info(1, pose), &face(0.42), HIGH_M).is_empty());
         // A face 0.2 m from anything seen before moved faster than 0.3 m/s or was hidden.
-        assert!(added(&mut memory, &info(2, pose), &face(0.22), HIGH_M).is_empty());
+        assert!(added(&mut memory, &step_info(2, pose), &face(0.22), HIGH_M).is_empty());
         // Two steps later, a new episode, or after a reset: no comparison.
-        assert!(added(&mut memory, &info(4, pose), &face(0.18), HIGH_M).is_empty());
-        let mut other = info(5, pose);
+        assert!(added(&mut memory, &step_info(4, pose), &face(0.18), HIGH_M).is_empty());
+        let mut other = step_info(5, pose);
         other.episode_seed = 99;
         assert!(added(&mut memory, &other, &face(0.14), HIGH_M).is_empty());
         memory.forget();
-        assert!(added(&mut memory, &info(6, pose), &face(0.10), HIGH_M).is_empty());
+        assert!(added(&mut memory, &step_info(6, pose), &face(0.10), HIGH_M).is_empty());
     }
 
     #[test]
@@ -1016,7 +1008,7 @@ mod tests {
             assert!(
                 added(
                     memory,
-                    &info(step, Pose2::new(0.0, 0.0, 0.0)),
+                    &step_info(step, Pose2::new(0.0, 0.0, 0.0)),
                     &box_face,
                     LOW_M
                 )
@@ -1027,30 +1019,38 @@ mod tests {
         // it and the scan is empty.
         seen_from_origin(&mut memory, 1);
         let close = Pose2::new(0.35, 0.0, 0.0);
-        let remembered = added(&mut memory, &info(2, close), &[], LOW_M);
+        let remembered = added(&mut memory, &step_info(2, close), &[], LOW_M);
         assert_eq!(remembered.len(), box_face.len());
         assert!(remembered.iter().all(|p| (p.x - 0.25).abs() < 1e-9));
         // Turning in place keeps it (still hidden), in the new frame.
         let turned = Pose2::new(0.35, 0.0, std::f64::consts::FRAC_PI_2);
-        let remembered = added(&mut memory, &info(3, turned), &[], LOW_M);
+        let remembered = added(&mut memory, &step_info(3, turned), &[], LOW_M);
         assert_eq!(remembered.len(), box_face.len());
         assert!(remembered.iter().all(|p| (p.y + 0.25).abs() < 1e-9));
         // Back where the LiDAR sees it again: dropped (this scan would have it if it were there).
-        assert!(added(&mut memory, &info(4, Pose2::new(0.0, 0.0, 0.0)), &[], LOW_M).is_empty());
-        assert!(added(&mut memory, &info(5, close), &[], LOW_M).is_empty());
+        assert!(
+            added(
+                &mut memory,
+                &step_info(4, Pose2::new(0.0, 0.0, 0.0)),
+                &[],
+                LOW_M
+            )
+            .is_empty()
+        );
+        assert!(added(&mut memory, &step_info(5, close), &[], LOW_M).is_empty());
         // Remembered for `blind_memory_s` (10 s = 20 steps) of moving at most (here the robot
         // keeps turning a little, the box still hidden).
         seen_from_origin(&mut memory, 6);
         let creeping = |step: u32| Pose2::new(0.35, 0.0, 0.001 * f64::from(step));
         let kept: Vec<usize> = (7..=28)
-            .map(|step| added(&mut memory, &info(step, creeping(step)), &[], LOW_M).len())
+            .map(|step| added(&mut memory, &step_info(step, creeping(step)), &[], LOW_M).len())
             .collect();
         assert_eq!(kept.iter().filter(|&&n| n == box_face.len()).count(), 20);
         assert_eq!(kept.last(), Some(&0));
         // A parked robot's memory does not age: 40 steps (20 s) without a change of pose.
         seen_from_origin(&mut memory, 29);
         let kept: Vec<usize> = (30..=70)
-            .map(|step| added(&mut memory, &info(step, close), &[], LOW_M).len())
+            .map(|step| added(&mut memory, &step_info(step, close), &[], LOW_M).len())
             .collect();
         assert!(kept.iter().all(|&n| n == box_face.len()), "{kept:?}");
     }
@@ -1067,14 +1067,14 @@ mod tests {
             assert!(
                 added_layers(
                     &mut memory,
-                    &info(1, origin),
+                    &step_info(1, origin),
                     &[(&before, HIGH_M), (&before, LOW_M)]
                 )
                 .is_empty()
             );
             // From 0.3-0.35 m the lowest beam passes over the low part: only the high face.
             let closer = Pose2::new(0.3, 0.0, 0.0);
-            added_layers(&mut memory, &info(2, closer), &[(&after, HIGH_M)])
+            added_layers(&mut memory, &step_info(2, closer), &[(&after, HIGH_M)])
         };
         let still = run(false);
         assert!(
@@ -1113,8 +1113,8 @@ mod tests {
         let mut predicting = FootprintGuard::new(&vfh).unwrap();
         // 0.28 m/s toward the robot: 7 cm in the default quarter second of look-ahead.
         for guard in [&mut still, &mut predicting] {
-            guard.observe(&input(&info(1, pose), &scan(0.42), &mount, &robot));
-            guard.observe(&input(&info(2, pose), &scan(0.28), &mount, &robot));
+            guard.observe(&input(&step_info(1, pose), &scan(0.42), &mount, &robot));
+            guard.observe(&input(&step_info(2, pose), &scan(0.28), &mount, &robot));
         }
         assert!(still.is_safe(Action::Forward, &robot, 0.03));
         assert!(!predicting.is_safe(Action::Forward, &robot, 0.03));
@@ -1128,8 +1128,8 @@ mod tests {
                 .collect()
         };
         predicting.reset();
-        predicting.observe(&input(&info(1, pose), &beside(0.2), &mount, &robot));
-        predicting.observe(&input(&info(2, pose), &beside(0.25), &mount, &robot));
+        predicting.observe(&input(&step_info(1, pose), &beside(0.2), &mount, &robot));
+        predicting.observe(&input(&step_info(2, pose), &beside(0.25), &mount, &robot));
         assert!(predicting.is_safe(Action::Forward, &robot, 0.03));
     }
 
@@ -1151,10 +1151,10 @@ mod tests {
         // 0.1 m/s from behind. The footprint grown by the 3 cm margin starts at x = -0.132 m,
         // which the face, at -0.20 m now, reaches after 0.68 s: the ninth twelfth of a second.
         // Its first move is not yet tracked.
-        guard.observe(&input(&info(1, pose), &scan(-0.30), &mount, &robot));
-        guard.observe(&input(&info(2, pose), &scan(-0.25), &mount, &robot));
+        guard.observe(&input(&step_info(1, pose), &scan(-0.30), &mount, &robot));
+        guard.observe(&input(&step_info(2, pose), &scan(-0.25), &mount, &robot));
         assert_eq!(guard.mover_contact_s(Action::Stop, &robot), None);
-        guard.observe(&input(&info(3, pose), &scan(-0.20), &mount, &robot));
+        guard.observe(&input(&step_info(3, pose), &scan(-0.20), &mount, &robot));
         let stop = guard.mover_contact_s(Action::Stop, &robot).unwrap();
         assert!((stop - 9.0 / 12.0).abs() < 1e-9, "{stop}");
         // Forward (0.165 m/s) outruns it.
@@ -1169,14 +1169,14 @@ mod tests {
             })
             .unwrap();
         for (step, x) in [(1, -0.30), (2, -0.25), (3, -0.20)] {
-            plain.observe(&input(&info(step, pose), &scan(x), &mount, &robot));
+            plain.observe(&input(&step_info(step, pose), &scan(x), &mount, &robot));
         }
         assert_eq!(plain.first_safe(&[Action::Stop], &robot), Action::Stop);
         assert_eq!(plain.mover_contact_s(Action::Stop, &robot), None);
         // Nor does a box driving away.
         guard.reset();
         for (step, x) in [(1, -0.15), (2, -0.20), (3, -0.25)] {
-            guard.observe(&input(&info(step, pose), &scan(x), &mount, &robot));
+            guard.observe(&input(&step_info(step, pose), &scan(x), &mount, &robot));
         }
         assert_eq!(guard.mover_contact_s(Action::Stop, &robot), None);
         assert_eq!(guard.first_safe(&[Action::Stop], &robot), Action::Stop);
@@ -1201,7 +1201,7 @@ mod tests {
         for (step, x) in [(1, 0.25), (2, 0.20), (3, 0.15)] {
             let mut scan = face_scan(x, &mount);
             scan.extend_from_slice(behind);
-            guard.observe(&input(&info(step, pose), &scan, &mount, &robot));
+            guard.observe(&input(&step_info(step, pose), &scan, &mount, &robot));
         }
         guard
     }

@@ -3,7 +3,7 @@
 use crate::info::StepInfo;
 use crate::policy::PolicyInput;
 use gasnav_sac::ObservationSpec;
-use gasnav_sim::{LidarConfig, RobotModel};
+use gasnav_sim::{LidarConfig, Pose2, RobotModel};
 use std::sync::LazyLock;
 
 /// The default LiDAR (VLP-16) every test input sees.
@@ -43,4 +43,13 @@ pub(crate) fn wall(x: f32, mount: &Isometry3<f64>) -> Vec<Point3<f32>> {
         }
     }
     v
+}
+
+/// The step record of step `step` of an episode (0.5 s control periods) with the robot at `pose`.
+pub(crate) fn step_info(step: u32, pose: Pose2) -> StepInfo {
+    let mut info = StepInfo::empty();
+    info.step = step;
+    info.time_s = 0.5 * f64::from(step);
+    info.pose = pose;
+    info
 }
