@@ -17,7 +17,8 @@
 //!    proposed at every reset. Navigation-only and Raw Data modes use the source as the goal,
 //!    and so does the reward with `guidance.reward_goal = "source"`;
 //! 7. the LiDAR scans (16 x 1800 beams by default) and the frame is encoded: channel 0 the
-//!    range image E (from the scan's organised ranges), channel 1 the guidance image K of the
+//!    range image E (from the scan's organised ranges; with `image.low_memory_s`, what
+//!    dropped below the lowest beam marked in its lowest row), channel 1 the guidance image K of the
 //!    new goal (Raw Data mode: the raw-concentration image; expert-and-raw mode: K, and the
 //!    raw-concentration image as channel 2), `[channel][row][column]` f32.
 //!
@@ -797,9 +798,10 @@ mod tests {
             }
         }
     }
+
     /// With `image.low_memory_s`, E differs from the paper's only in its lowest row, and only
     /// where a remembered low point is nearer; the rest of the frame and the episode are the
-    /// same. Driving straight at the boxes of S_c (a fifth lower than the LiDAR) marks some.
+    /// same. Driving straight at the boxes of S_c (some lower than the LiDAR) marks some.
     #[test]
     fn low_memory_changes_only_the_lowest_row_of_e_and_only_nearer() {
         let paper = preset_config("sc-4x4-30").unwrap();
