@@ -18,9 +18,9 @@
 //!    and so does the reward with `guidance.reward_goal = "source"`;
 //! 7. the LiDAR scans (16 x 1800 beams by default) and the frame is encoded: channel 0 the
 //!    range image E (from the scan's organised ranges; with `image.low_memory_s`, what
-//!    dropped below the lowest beam marked in its lowest row), channel 1 the guidance image K of the
-//!    new goal (Raw Data mode: the raw-concentration image; expert-and-raw mode: K, and the
-//!    raw-concentration image as channel 2), `[channel][row][column]` f32.
+//!    dropped below the lowest beam marked in its lowest row), channel 1 the guidance image K
+//!    of the new goal (Raw Data mode: the raw-concentration image; expert-and-raw mode: K, and
+//!    the raw-concentration image as channel 2), `[channel][row][column]` f32.
 //!
 //! The episode seed is split into independent streams (scene, expert, gas, LiDAR; see
 //! [`crate::seeds`]), so one seed gives a bit-identical episode for the same actions.
