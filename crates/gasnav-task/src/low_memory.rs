@@ -156,36 +156,32 @@ mod tests {
             encoder.encode(scan, &mut image).unwrap();
             image
         };
+        // E of `scan` taken at step `step` from `pose`, as the environment makes it, and how
+        // many remembered points were marked in it.
+        let observe =
+            |memory: &mut LowPointMemory, step: u32, pose: Pose2, scan: &[Point3<f32>]| {
+                let mut image = encoded(scan);
+                let marked = memory
+                    .mark(
+                        &step_info(step, pose),
+                        scan,
+                        &mount,
+                        &lidar,
+                        &encoder,
+                        &mut image,
+                    )
+                    .unwrap();
+                (marked, image)
+            };
         // Seen 0.6 m ahead: the scan has it, nothing is remembered.
         let far = low_face(0.6, &mount);
-        let mut image = encoded(&far);
-        let origin = Pose2::new(0.0, 0.0, 0.0);
-        let marked = memory
-            .mark(
-                &step_info(1, origin),
-                &far,
-                &mount,
-                &lidar,
-                &encoder,
-                &mut image,
-            )
-            .unwrap();
+        let (marked, image) = observe(&mut memory, 1, Pose2::new(0.0, 0.0, 0.0), &far);
         assert_eq!(marked, 0);
         assert_eq!(image, encoded(&far));
         // 0.35 m on, the box is 0.25 m ahead and below the lowest beam: the scan is empty, and
         // E's lowest row ahead holds the box's range.
         let close = Pose2::new(0.35, 0.0, 0.0);
-        let mut image = encoded(&[]);
-        let marked = memory
-            .mark(
-                &step_info(2, close),
-                &[],
-                &mount,
-                &lidar,
-                &encoder,
-                &mut image,
-            )
-            .unwrap();
+        let (marked, image) = observe(&mut memory, 2, close, &[]);
         assert!(marked > 0);
         let ahead = encoder
             .pixel_of(&Point3::new(1.0, 0.0, 0.0))
@@ -206,17 +202,7 @@ mod tests {
         );
         // A new episode forgets it.
         memory.forget();
-        let mut image = encoded(&[]);
-        let marked = memory
-            .mark(
-                &step_info(0, close),
-                &[],
-                &mount,
-                &lidar,
-                &encoder,
-                &mut image,
-            )
-            .unwrap();
+        let (marked, image) = observe(&mut memory, 0, close, &[]);
         assert_eq!(marked, 0);
         assert_eq!(image, empty);
     }
