@@ -371,6 +371,12 @@ pub(crate) struct ShieldArgs {
     /// them; the shield before session 23).
     #[arg(long)]
     no_shield_evade_reverse: bool,
+    /// How many control steps ahead the safety shield's evasion plans: an action a moving
+    /// obstacle is predicted to strike is replaced by the first of the sequence of up to this
+    /// many steps that it strikes latest (default 0: one action held for the whole horizon,
+    /// the evasion of sessions 22–32).
+    #[arg(long)]
+    shield_evade_plan_steps: Option<u32>,
     /// Do not let a parked robot's planned escape back away (an action outside the paper's
     /// four, searched only where they have no plan; the shield before session 32).
     #[arg(long)]
@@ -403,6 +409,9 @@ impl ShieldArgs {
             .shield_evade_horizon_s
             .unwrap_or(shield.evade_horizon_s);
         shield.evade_reverse &= !self.no_shield_evade_reverse;
+        shield.evade_plan_steps = self
+            .shield_evade_plan_steps
+            .unwrap_or(shield.evade_plan_steps);
         shield.escape_reverse &= !self.no_shield_escape_reverse;
         shield.escape_follow &= !self.no_shield_escape_follow;
         config.vfh.step_fallback &= !self.no_step_fallback;

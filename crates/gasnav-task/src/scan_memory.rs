@@ -177,6 +177,14 @@ pub struct ShieldConfig {
     /// learnt methods' shielded successes on held-out episodes (docs/decisions.md); never in
     /// Tradition's check.
     pub escape_follow: bool,
+    /// How many control steps ahead the evasion plans, count (0 = the evasion of sessions
+    /// 22–32: one action held for the whole horizon). With it, an action a mover is predicted
+    /// to strike is replaced by the first action of the sequence of up to this many steps
+    /// (then parked to the horizon) that a mover strikes latest, never best, each step clear of
+    /// the still points: a robot whose every held action is struck, which then parks in the
+    /// mover's way, can often turn aside and drive out of it
+    /// ([`FootprintGuard::evade`](crate::FootprintGuard::evade)). Replanned at every decision.
+    pub evade_plan_steps: u32,
 }
 
 impl ShieldConfig {
@@ -191,6 +199,7 @@ impl ShieldConfig {
         evade_reverse: false,
         escape_reverse: false,
         escape_follow: false,
+        evade_plan_steps: 0,
     };
 
     /// `true` when moved points are extrapolated.

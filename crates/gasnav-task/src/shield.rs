@@ -50,6 +50,15 @@ pub const STEP_FALLBACK_MARGIN_M: f64 = 0.005;
 /// Most poses one escape-plan search visits ([`FootprintGuard::first_safe`]'s planned escape).
 pub const ESCAPE_PLAN_MAX_POSES: usize = 2_000;
 
+/// Most steps one planned evasion tries ([`ShieldConfig::evade_plan_steps`]).
+pub const EVADE_PLAN_MAX_STEPS: usize = 2_000;
+
+/// What the planned evasion's first search adds to the safety margin, m
+/// ([`ShieldConfig::evade_plan_steps`]): a mover's points carry their faces' normal
+/// velocities, which differ along a face and from scan to scan, so a sequence that clears the
+/// prediction narrowly is often struck by the next one.
+pub const EVADE_PLAN_EXTRA_MARGIN_M: f64 = 0.1;
+
 /// Distance from the parked pose at which an escape plan has left the pocket, m.
 pub const ESCAPE_PLAN_DISTANCE_M: f64 = 0.25;
 
@@ -619,6 +628,9 @@ impl FootprintGuard {
         if best.1.is_infinite() {
             return chosen;
         }
+        if self.shield.evade_plan_steps > 0 {
+            return self.plan_evasion(chosen, candidates, robot);
+        }
         let start = Pose2::new(0.0, 0.0, 0.0);
         // The paper's four, then `Reverse` (index `Action::COUNT`).
         let mut tried = [false; Action::COUNT + 1];
@@ -653,6 +665,63 @@ impl FootprintGuard {
         best.0
     }
 
+    /// [`ShieldConfig::evade_plan_steps`]'s evasion: the first action of a sequence of up to
+    /// that many control steps, then parked to [`ShieldConfig::evade_horizon_s`], that no mover
+    /// is predicted to strike ([`FootprintGuard::mover_contact_s`]'s test along the sequence).
+    /// A depth-first search tries the actions of [`FootprintGuard::evade`] in the order of
+    /// when each is struck when held to the horizon, latest first (the held evasion's answer
+    /// leads; ties in `evade`'s order), so the first sequence found is taken. It asks first for
+    /// a sequence that clears the movers by the safety margin plus
+    /// [`EVADE_PLAN_EXTRA_MARGIN_M`], then by the margin, then by none; failing all three, the
+    /// sequence struck latest with no margin leads. Every step but `chosen` as the first must
+    /// keep the footprint grown by [`STEP_FALLBACK_MARGIN_M`] clear of the still points, a
+    /// struck sequence is not extended, poses reached at the same step are merged on
+    /// `Pose2::search_cell`'s lattice, and each search tries at most [`EVADE_PLAN_MAX_STEPS`]
+    /// steps.
+    fn plan_evasion(&self, chosen: Action, candidates: &[Action], robot: &RobotModel) -> Action {
+        let reverse = self.shield.evade_reverse.then_some(Action::Reverse);
+        let mut order: Vec<(Action, BodyVelocity)> = Vec::with_capacity(Action::COUNT + 1);
+        for a in [chosen]
+            .into_iter()
+            .chain(candidates.iter().copied())
+            .chain(MOVING)
+            .chain([Action::Stop])
+            .chain(reverse)
+        {
+            if order.iter().all(|&(b, _)| b != a) {
+                order.push((a, BodyVelocity::from_wheels(robot, a.wheel_speeds())));
+            }
+        }
+        // The held evasion's answer first: the action struck latest when held to the horizon.
+        let held = |a: Action| self.mover_contact_s(a, robot).unwrap_or(f64::INFINITY);
+        let mut keyed: Vec<(f64, (Action, BodyVelocity))> =
+            order.iter().map(|&o| (held(o.0), o)).collect();
+        keyed.sort_by(|x, y| y.0.total_cmp(&x.0));
+        let order: Vec<(Action, BodyVelocity)> = keyed.into_iter().map(|(_, o)| o).collect();
+        let m = self.config.safety_margin_m;
+        let mut answer = chosen;
+        for margin_m in [m + EVADE_PLAN_EXTRA_MARGIN_M, m, 0.0] {
+            let mut search = EvadeSearch {
+                guard: self,
+                robot,
+                order: &order,
+                period_s: self.config.safety_horizon_s,
+                horizon_s: self.shield.evade_horizon_s,
+                depth_limit: self.shield.evade_plan_steps as usize,
+                chosen,
+                margin_m,
+                seen: HashSet::new(),
+                tried: 0,
+                best: (chosen, f64::NEG_INFINITY),
+            };
+            if search.explore(&Pose2::new(0.0, 0.0, 0.0), 0, 0.0, None) {
+                return search.best.0;
+            }
+            answer = search.best.0;
+        }
+        answer
+    }
+
     /// The movers of the last observed scan and their velocities, m/s (`base_footprint` frame):
     /// what [`FootprintGuard::evade`] extrapolates; empty unless the shield evades.
     #[must_use]
@@ -666,20 +735,46 @@ impl FootprintGuard {
     /// (12 times a second, both ends included); `None` when it never does.
     #[must_use]
     pub fn mover_contact_s(&self, action: Action, robot: &RobotModel) -> Option<f64> {
-        let movers = self.memory.movers();
         let horizon_s = self.shield.evade_horizon_s;
-        if movers.is_empty() || horizon_s <= 0.0 {
+        if horizon_s <= 0.0 {
+            return None;
+        }
+        let vel = BodyVelocity::from_wheels(robot, action.wheel_speeds());
+        let start = Pose2::new(0.0, 0.0, 0.0);
+        self.mover_strike_s(
+            robot,
+            &start,
+            vel,
+            (0.0, horizon_s),
+            true,
+            self.config.safety_margin_m,
+        )
+    }
+
+    /// When a mover ([`FootprintGuard::movers`]), at its position now plus its velocity times
+    /// `t`, first lies in the footprint grown by the safety margin while the robot drives `vel`
+    /// from `start`, which it leaves at `t0_s`, for `t` in `(t0_s, t0_s + duration_s]` (12
+    /// times a second; `t0_s` itself too with `from_start`); `None` when it never does.
+    fn mover_strike_s(
+        &self,
+        robot: &RobotModel,
+        start: &Pose2,
+        vel: BodyVelocity,
+        (t0_s, duration_s): (f64, f64),
+        from_start: bool,
+        m: f64,
+    ) -> Option<f64> {
+        let movers = self.memory.movers();
+        if movers.is_empty() || duration_s <= 0.0 {
             return None;
         }
         let f = &robot.footprint;
-        let m = self.config.safety_margin_m;
-        let vel = BodyVelocity::from_wheels(robot, action.wheel_speeds());
-        let start = Pose2::new(0.0, 0.0, 0.0);
-        let steps = ((horizon_s * SWEEP_STEPS_PER_S).ceil() as usize).max(1);
-        (0..=steps).find_map(|k| {
-            let t = horizon_s * k as f64 / steps as f64;
-            let pose = integrate_unicycle(&start, vel, t);
+        let steps = ((duration_s * SWEEP_STEPS_PER_S).ceil() as usize).max(1);
+        (usize::from(!from_start)..=steps).find_map(|k| {
+            let tau = duration_s * k as f64 / steps as f64;
+            let pose = integrate_unicycle(start, vel, tau);
             let sin_cos = pose.yaw_rad.sin_cos();
+            let t = t0_s + tau;
             movers
                 .iter()
                 .any(|(p, v)| in_grown_footprint(f, m, &pose, sin_cos, &(p + v * t)))
@@ -820,6 +915,100 @@ fn sweep_clear_in(
         }
     }
     true
+}
+
+/// The depth-first search of [`FootprintGuard::plan_evasion`].
+struct EvadeSearch<'a> {
+    guard: &'a FootprintGuard,
+    robot: &'a RobotModel,
+    /// The actions in the order they are tried, with their velocities.
+    order: &'a [(Action, BodyVelocity)],
+    period_s: f64,
+    horizon_s: f64,
+    depth_limit: usize,
+    /// The action the check picked.
+    chosen: Action,
+    /// Margin of the footprint a mover must not enter, m.
+    margin_m: f64,
+    /// Lattice cells of the poses reached, with the step they were reached at.
+    seen: HashSet<((i64, i64, i64), usize)>,
+    /// Steps tried so far.
+    tried: usize,
+    /// The first action of the best sequence so far and when a mover strikes it (s).
+    best: (Action, f64),
+}
+
+impl EvadeSearch<'_> {
+    /// Tries every action from `pose`, reached at step `depth` at time `t0_s`, by a sequence
+    /// that starts with `first` (`None` at the start). `true` once a sequence no mover strikes
+    /// is found, which ends the search.
+    fn explore(&mut self, pose: &Pose2, depth: usize, t0_s: f64, first: Option<Action>) -> bool {
+        let (period_s, horizon_s) = (self.period_s, self.horizon_s);
+        for &(action, vel) in self.order {
+            if self.tried >= EVADE_PLAN_MAX_STEPS {
+                return false;
+            }
+            let lead = first.unwrap_or(action);
+            // `chosen` passed the full check as the first step.
+            if !(depth == 0 && action == self.chosen)
+                && !sweep_clear_in(
+                    &self.guard.still_grid,
+                    self.robot,
+                    pose,
+                    action,
+                    period_s,
+                    STEP_FALLBACK_MARGIN_M,
+                )
+            {
+                continue;
+            }
+            self.tried += 1;
+            let step_s = period_s.min(horizon_s - t0_s);
+            let struck = self.guard.mover_strike_s(
+                self.robot,
+                pose,
+                vel,
+                (t0_s, step_s),
+                depth == 0,
+                self.margin_m,
+            );
+            if let Some(t) = struck {
+                if t > self.best.1 {
+                    self.best = (lead, t);
+                }
+                continue;
+            }
+            let t1_s = t0_s + step_s;
+            let next = integrate_unicycle(pose, vel, step_s);
+            if depth + 1 >= self.depth_limit || t1_s >= horizon_s {
+                let parked = BodyVelocity::from_wheels(self.robot, Action::Stop.wheel_speeds());
+                let t = self
+                    .guard
+                    .mover_strike_s(
+                        self.robot,
+                        &next,
+                        parked,
+                        (t1_s, horizon_s - t1_s),
+                        false,
+                        self.margin_m,
+                    )
+                    .unwrap_or(f64::INFINITY);
+                if t > self.best.1 {
+                    self.best = (lead, t);
+                    if t.is_infinite() {
+                        return true;
+                    }
+                }
+                continue;
+            }
+            if self.seen.insert((next.search_cell(), depth + 1))
+                && self.explore(&next, depth + 1, t1_s, Some(lead))
+            {
+                return true;
+            }
+        }
+        false
+    }
 }
 
 /// A policy whose every action passes a [`FootprintGuard`] first (see the module docs).
