@@ -58,8 +58,8 @@ pub use scan_memory::{
 };
 pub use seeds::{evaluation_seed, is_evaluation_seed, training_seed};
 pub use shield::{
-    ESCAPE_PLAN_DISTANCE_M, ESCAPE_PLAN_MAX_POSES, EVADE_PLAN_EXTRA_MARGIN_M, EVADE_PLAN_MAX_STEPS,
-    FootprintGuard, STEP_FALLBACK_MARGIN_M, Shielded,
+    ESCAPE_PLAN_DISTANCE_M, ESCAPE_PLAN_MAX_POSES, EVADE_PLAN_CLEARANCE_M, FootprintGuard,
+    STEP_FALLBACK_MARGIN_M, Shielded,
 };
 pub use table::{RowLabel, table_ii, table_iii};
 pub use tradition::TraditionPolicy;

@@ -179,11 +179,12 @@ pub struct ShieldConfig {
     pub escape_follow: bool,
     /// How many control steps ahead the evasion plans, count (0 = the evasion of sessions
     /// 22–32: one action held for the whole horizon). With it, an action a mover is predicted
-    /// to strike is replaced by the first action of the sequence of up to this many steps
-    /// (then parked to the horizon) that a mover strikes latest, never best, each step clear of
-    /// the still points: a robot whose every held action is struck, which then parks in the
-    /// mover's way, can often turn aside and drive out of it
-    /// ([`FootprintGuard::evade`](crate::FootprintGuard::evade)). Replanned at every decision.
+    /// to strike is replaced by the first action of the sequence of this many steps (one
+    /// action held, then another, then parked to the horizon; each step clear of the still
+    /// points) that keeps farthest from the movers' predicted paths: a robot whose every held
+    /// action is struck parks in the mover's way, where driving a little and parking again
+    /// would often clear it ([`FootprintGuard::evade`](crate::FootprintGuard::evade)).
+    /// Replanned at every decision.
     pub evade_plan_steps: u32,
 }
 
@@ -1251,6 +1252,90 @@ mod tests {
         let mut blocked = guard_facing_a_closing_box(true, &wall);
         assert!(!blocked.is_step_clear(Action::Reverse, &robot));
         assert_eq!(blocked.first_safe(&[Action::Stop], &robot), Action::Stop);
+    }
+
+    /// Drives a robot at the origin, facing +x, that wants to stay where it is (`Stop`), behind
+    /// a guard evading 4 s ahead with `plan_steps` (backing away too), for 10 s of 0.5 s
+    /// steps, while the still map-frame points `still` stand and the 0.2 m tall points
+    /// `mover(t)` move; returns the first time (s) either enters the robot's footprint and the
+    /// actions executed.
+    fn stay_among(
+        plan_steps: u32,
+        still: &[Point2<f64>],
+        mover: &dyn Fn(f64) -> Vec<Point2<f64>>,
+    ) -> (Option<f64>, Vec<Action>) {
+        let robot = RobotModel::burger().unwrap();
+        let mount = robot.lidar_mount;
+        let t = mount.translation.vector;
+        let evading = ShieldConfig {
+            evade_horizon_s: 4.0,
+            evade_plan_steps: plan_steps,
+            ..ShieldConfig::default()
+        };
+        let mut guard = FootprintGuard::new(&VfhConfig::default())
+            .unwrap()
+            .with_shield(evading)
+            .unwrap();
+        let f = &robot.footprint;
+        let inside = |pose: &Pose2, p: &Point2<f64>| {
+            let q = pose.to_isometry2().inverse_transform_point(p);
+            q.x >= f.min_x_m && q.x <= f.max_x_m && q.y >= f.min_y_m && q.y <= f.max_y_m
+        };
+        let mut pose = Pose2::new(0.0, 0.0, 0.0);
+        let mut actions = Vec::new();
+        for step in 0..20_u32 {
+            let time_s = 0.5 * f64::from(step);
+            let to_base = pose.to_isometry2().inverse();
+            let scan: Vec<Point3<f32>> = mover(time_s)
+                .iter()
+                .chain(still)
+                .map(|p| {
+                    let b = to_base * p;
+                    Point3::new((b.x - t.x) as f32, b.y as f32, (HIGH_M - t.z) as f32)
+                })
+                .collect();
+            guard.observe(&input(&step_info(step, pose), &scan, &mount, &robot));
+            let action = guard.first_safe(&[Action::Stop], &robot);
+            actions.push(action);
+            let vel = gasnav_sim::BodyVelocity::from_wheels(&robot, action.wheel_speeds());
+            for k in 1..=12 {
+                let tau = 0.5 * f64::from(k) / 12.0;
+                let at = gasnav_sim::integrate_unicycle(&pose, vel, tau);
+                if mover(time_s + tau)
+                    .iter()
+                    .chain(still)
+                    .any(|p| inside(&at, p))
+                {
+                    return (Some(time_s + tau), actions);
+                }
+            }
+            pose = gasnav_sim::integrate_unicycle(&pose, vel, 0.5);
+        }
+        (None, actions)
+    }
+
+    #[test]
+    fn a_planned_evasion_drives_out_of_a_crossing_movers_way_where_the_held_one_waits() {
+        // A wall 4 cm behind the robot's back, and a 0.2 m face crossing the robot's path from
+        // its right at 0.13 m/s, starting 0.4 m away.
+        let wall: Vec<Point2<f64>> = (-40..=40)
+            .map(|i| Point2::new(-0.145, f64::from(i) * 0.01))
+            .collect();
+        let crossing = |time_s: f64| {
+            (-10..=10)
+                .map(|i| Point2::new(f64::from(i) * 0.01, -0.4 + 0.13 * time_s))
+                .collect()
+        };
+        // Held to the horizon every action is struck (backing away is blocked; a pivot swings
+        // the robot's back into the face), Stop no earlier, so the held evasion waits.
+        let (struck, actions) = stay_among(0, &wall, &crossing);
+        assert!(struck.is_some(), "{actions:?}");
+        assert!(actions.iter().all(|&a| a == Action::Stop), "{actions:?}");
+        // Planning, it drives out of the face's way in time, and parks again.
+        let (struck, actions) = stay_among(6, &wall, &crossing);
+        assert_eq!(struck, None, "{actions:?}");
+        assert!(actions.contains(&Action::Forward), "{actions:?}");
+        assert_eq!(actions.last(), Some(&Action::Stop), "{actions:?}");
     }
 
     #[test]

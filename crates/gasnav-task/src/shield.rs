@@ -50,14 +50,11 @@ pub const STEP_FALLBACK_MARGIN_M: f64 = 0.005;
 /// Most poses one escape-plan search visits ([`FootprintGuard::first_safe`]'s planned escape).
 pub const ESCAPE_PLAN_MAX_POSES: usize = 2_000;
 
-/// Most steps one planned evasion tries ([`ShieldConfig::evade_plan_steps`]).
-pub const EVADE_PLAN_MAX_STEPS: usize = 2_000;
-
-/// What the planned evasion's first search adds to the safety margin, m
-/// ([`ShieldConfig::evade_plan_steps`]): a mover's points carry their faces' normal
-/// velocities, which differ along a face and from scan to scan, so a sequence that clears the
-/// prediction narrowly is often struck by the next one.
-pub const EVADE_PLAN_EXTRA_MARGIN_M: f64 = 0.1;
+/// Predicted clearance from the movers beyond which the planned evasion ranks sequences alike,
+/// m ([`ShieldConfig::evade_plan_steps`]): the 3 cm safety margin plus 0.1 m. A mover's points
+/// carry their faces' normal velocities, which differ along a face and from scan to scan, so a
+/// sequence that clears the prediction narrowly is often struck by the next one.
+pub const EVADE_PLAN_CLEARANCE_M: f64 = 0.13;
 
 /// Distance from the parked pose at which an escape plan has left the pocket, m.
 pub const ESCAPE_PLAN_DISTANCE_M: f64 = 0.25;
@@ -665,19 +662,20 @@ impl FootprintGuard {
         best.0
     }
 
-    /// [`ShieldConfig::evade_plan_steps`]'s evasion: the first action of a sequence of up to
-    /// that many control steps, then parked to [`ShieldConfig::evade_horizon_s`], that no mover
-    /// is predicted to strike ([`FootprintGuard::mover_contact_s`]'s test along the sequence).
-    /// A depth-first search tries the actions of [`FootprintGuard::evade`] in the order of
-    /// when each is struck when held to the horizon, latest first (the held evasion's answer
-    /// leads; ties in `evade`'s order), so the first sequence found is taken. It asks first for
-    /// a sequence that clears the movers by the safety margin plus
-    /// [`EVADE_PLAN_EXTRA_MARGIN_M`], then by the margin, then by none; failing all three, the
-    /// sequence struck latest with no margin leads. Every step but `chosen` as the first must
-    /// keep the footprint grown by [`STEP_FALLBACK_MARGIN_M`] clear of the still points, a
-    /// struck sequence is not extended, poses reached at the same step are merged on
-    /// `Pose2::search_cell`'s lattice, and each search tries at most [`EVADE_PLAN_MAX_STEPS`]
-    /// steps.
+    /// [`ShieldConfig::evade_plan_steps`]'s evasion: the first action of the best sequence of
+    /// that many control steps made of one action held for one to all of them and then another
+    /// for the rest (up to [`ShieldConfig::evade_horizon_s`], then parked to it). A sequence is
+    /// as good as the least predicted clearance between the movers
+    /// ([`FootprintGuard::movers`], extrapolated) and the footprint over the horizon, capped at
+    /// [`EVADE_PLAN_CLEARANCE_M`]; one with predicted contact ranks below every clear one, by
+    /// the contact's time. The sequences are scored in the order of when their first action is
+    /// struck held to the horizon, latest first (the held evasion's answer leads; ties in
+    /// `evade`'s order), each first action held longest first, and the first of equally good
+    /// ones is kept: the held answer stays unless a sequence led by another keeps farther from
+    /// the movers. Every step but `chosen` as the first from the start must keep the footprint
+    /// grown by [`STEP_FALLBACK_MARGIN_M`] clear of the still points. The search stops at the
+    /// first sequence that keeps the capped clearance; at most `5 x 21` two-segment sequences
+    /// of six steps otherwise.
     fn plan_evasion(&self, chosen: Action, candidates: &[Action], robot: &RobotModel) -> Action {
         let reverse = self.shield.evade_reverse.then_some(Action::Reverse);
         let mut order: Vec<(Action, BodyVelocity)> = Vec::with_capacity(Action::COUNT + 1);
@@ -698,28 +696,96 @@ impl FootprintGuard {
             order.iter().map(|&o| (held(o.0), o)).collect();
         keyed.sort_by(|x, y| y.0.total_cmp(&x.0));
         let order: Vec<(Action, BodyVelocity)> = keyed.into_iter().map(|(_, o)| o).collect();
-        let m = self.config.safety_margin_m;
-        let mut answer = chosen;
-        for margin_m in [m + EVADE_PLAN_EXTRA_MARGIN_M, m, 0.0] {
-            let mut search = EvadeSearch {
-                guard: self,
-                robot,
-                order: &order,
-                period_s: self.config.safety_horizon_s,
-                horizon_s: self.shield.evade_horizon_s,
-                depth_limit: self.shield.evade_plan_steps as usize,
-                chosen,
-                margin_m,
-                seen: HashSet::new(),
-                tried: 0,
-                best: (chosen, f64::NEG_INFINITY),
-            };
-            if search.explore(&Pose2::new(0.0, 0.0, 0.0), 0, 0.0, None) {
-                return search.best.0;
+        let k = self.shield.evade_plan_steps;
+        let start = Roll {
+            pose: Pose2::new(0.0, 0.0, 0.0),
+            t_s: 0.0,
+            clear_m: EVADE_PLAN_CLEARANCE_M,
+        };
+        let mut best: Option<(Action, Evasion)> = None;
+        for &(first, first_vel) in &order {
+            for held in (1..=k).rev() {
+                let Some(after) = self.roll(robot, start, (first, first_vel), held, chosen) else {
+                    continue;
+                };
+                let after = match after {
+                    Ok(r) => r,
+                    Err(contact) => {
+                        offer(&mut best, first, contact);
+                        continue;
+                    }
+                };
+                offer(&mut best, first, self.park(robot, after));
+                for &(then, then_vel) in order.iter().filter(|&&(a, _)| a != first) {
+                    if held == k || then == Action::Stop {
+                        continue;
+                    }
+                    let e = match self.roll(robot, after, (then, then_vel), k - held, chosen) {
+                        Some(Ok(r)) => self.park(robot, r),
+                        Some(Err(contact)) => contact,
+                        None => continue,
+                    };
+                    offer(&mut best, first, e);
+                }
+                if best.is_some_and(|(_, e)| e == Evasion::Clear(EVADE_PLAN_CLEARANCE_M)) {
+                    return first;
+                }
             }
-            answer = search.best.0;
         }
-        answer
+        best.map_or(chosen, |(a, _)| a)
+    }
+
+    /// `action` driven from `from` for `steps` control steps (up to the evasion's horizon):
+    /// where it ends, how far it kept from the movers, or `Err` with its predicted contact;
+    /// `None` when a step comes within [`STEP_FALLBACK_MARGIN_M`] of the still points (`chosen`
+    /// is exempt as the first step from the start: it passed the full check).
+    fn roll(
+        &self,
+        robot: &RobotModel,
+        from: Roll,
+        (action, vel): (Action, BodyVelocity),
+        steps: u32,
+        chosen: Action,
+    ) -> Option<std::result::Result<Roll, Evasion>> {
+        let (period_s, horizon_s) = (self.config.safety_horizon_s, self.shield.evade_horizon_s);
+        let mut r = from;
+        for _ in 0..steps {
+            if r.t_s >= horizon_s {
+                break;
+            }
+            let at_start = r.t_s == 0.0;
+            if !(at_start && action == chosen)
+                && !sweep_clear_in(
+                    &self.still_grid,
+                    robot,
+                    &r.pose,
+                    action,
+                    period_s,
+                    STEP_FALLBACK_MARGIN_M,
+                )
+            {
+                return None;
+            }
+            let step_s = period_s.min(horizon_s - r.t_s);
+            match self.mover_clearance(robot, &r.pose, vel, (r.t_s, step_s), at_start) {
+                Ok(c) => r.clear_m = r.clear_m.min(c),
+                Err(t) => return Some(Err(Evasion::Contact(t))),
+            }
+            r.pose = integrate_unicycle(&r.pose, vel, step_s);
+            r.t_s += step_s;
+        }
+        Some(Ok(r))
+    }
+
+    /// How good a sequence that ended at `r` is once the robot stays parked there to the
+    /// evasion's horizon.
+    fn park(&self, robot: &RobotModel, r: Roll) -> Evasion {
+        let parked = BodyVelocity::from_wheels(robot, Action::Stop.wheel_speeds());
+        let rest_s = self.shield.evade_horizon_s - r.t_s;
+        match self.mover_clearance(robot, &r.pose, parked, (r.t_s, rest_s), r.t_s == 0.0) {
+            Ok(c) => Evasion::Clear(r.clear_m.min(c)),
+            Err(t) => Evasion::Contact(t),
+        }
     }
 
     /// The movers of the last observed scan and their velocities, m/s (`base_footprint` frame):
@@ -735,51 +801,65 @@ impl FootprintGuard {
     /// (12 times a second, both ends included); `None` when it never does.
     #[must_use]
     pub fn mover_contact_s(&self, action: Action, robot: &RobotModel) -> Option<f64> {
+        let movers = self.memory.movers();
         let horizon_s = self.shield.evade_horizon_s;
-        if horizon_s <= 0.0 {
+        if movers.is_empty() || horizon_s <= 0.0 {
             return None;
         }
+        let f = &robot.footprint;
+        let m = self.config.safety_margin_m;
         let vel = BodyVelocity::from_wheels(robot, action.wheel_speeds());
         let start = Pose2::new(0.0, 0.0, 0.0);
-        self.mover_strike_s(
-            robot,
-            &start,
-            vel,
-            (0.0, horizon_s),
-            true,
-            self.config.safety_margin_m,
-        )
+        let steps = ((horizon_s * SWEEP_STEPS_PER_S).ceil() as usize).max(1);
+        (0..=steps).find_map(|k| {
+            let t = horizon_s * k as f64 / steps as f64;
+            let pose = integrate_unicycle(&start, vel, t);
+            let sin_cos = pose.yaw_rad.sin_cos();
+            movers
+                .iter()
+                .any(|(p, v)| in_grown_footprint(f, m, &pose, sin_cos, &(p + v * t)))
+                .then_some(t)
+        })
     }
 
-    /// When a mover ([`FootprintGuard::movers`]), at its position now plus its velocity times
-    /// `t`, first lies in the footprint grown by the safety margin while the robot drives `vel`
-    /// from `start`, which it leaves at `t0_s`, for `t` in `(t0_s, t0_s + duration_s]` (12
-    /// times a second; `t0_s` itself too with `from_start`); `None` when it never does.
-    fn mover_strike_s(
+    /// The least distance (m, capped at [`EVADE_PLAN_CLEARANCE_M`]) between a mover
+    /// ([`FootprintGuard::movers`]) at its position now plus its velocity times `t` and the
+    /// robot's footprint while the robot drives `vel` from `start`, which it leaves at `t0_s`,
+    /// for `t` in `(t0_s, t0_s + duration_s]` (12 times a second; `t0_s` itself too with
+    /// `from_start`), or `Err` with the first `t` at which a mover lies in the footprint.
+    fn mover_clearance(
         &self,
         robot: &RobotModel,
         start: &Pose2,
         vel: BodyVelocity,
         (t0_s, duration_s): (f64, f64),
         from_start: bool,
-        m: f64,
-    ) -> Option<f64> {
+    ) -> std::result::Result<f64, f64> {
         let movers = self.memory.movers();
+        let mut clear_m = EVADE_PLAN_CLEARANCE_M;
         if movers.is_empty() || duration_s <= 0.0 {
-            return None;
+            return Ok(clear_m);
         }
         let f = &robot.footprint;
         let steps = ((duration_s * SWEEP_STEPS_PER_S).ceil() as usize).max(1);
-        (usize::from(!from_start)..=steps).find_map(|k| {
+        for k in usize::from(!from_start)..=steps {
             let tau = duration_s * k as f64 / steps as f64;
             let pose = integrate_unicycle(start, vel, tau);
-            let sin_cos = pose.yaw_rad.sin_cos();
+            let (s, co) = pose.yaw_rad.sin_cos();
             let t = t0_s + tau;
-            movers
-                .iter()
-                .any(|(p, v)| in_grown_footprint(f, m, &pose, sin_cos, &(p + v * t)))
-                .then_some(t)
-        })
+            for (p, v) in movers {
+                let q = p + v * t;
+                let (dx, dy) = (q.x - pose.x_m, q.y - pose.y_m);
+                let (qx, qy) = (co * dx + s * dy, -s * dx + co * dy);
+                let gx = (f.min_x_m - qx).max(qx - f.max_x_m);
+                let gy = (f.min_y_m - qy).max(qy - f.max_y_m);
+                if gx <= 0.0 && gy <= 0.0 {
+                    return Err(t);
+                }
+                clear_m = clear_m.min(gx.max(0.0).hypot(gy.max(0.0)));
+            }
+        }
+        Ok(clear_m)
     }
 
     /// `true` when one control step of `action` (its `safety_horizon_s` sweep, no look-ahead
@@ -917,97 +997,39 @@ fn sweep_clear_in(
     true
 }
 
-/// The depth-first search of [`FootprintGuard::plan_evasion`].
-struct EvadeSearch<'a> {
-    guard: &'a FootprintGuard,
-    robot: &'a RobotModel,
-    /// The actions in the order they are tried, with their velocities.
-    order: &'a [(Action, BodyVelocity)],
-    period_s: f64,
-    horizon_s: f64,
-    depth_limit: usize,
-    /// The action the check picked.
-    chosen: Action,
-    /// Margin of the footprint a mover must not enter, m.
-    margin_m: f64,
-    /// Lattice cells of the poses reached, with the step they were reached at.
-    seen: HashSet<((i64, i64, i64), usize)>,
-    /// Steps tried so far.
-    tried: usize,
-    /// The first action of the best sequence so far and when a mover strikes it (s).
-    best: (Action, f64),
+/// How good an evasive sequence is: predicted contact with a mover at a time (s), or the
+/// least predicted clearance (m) between the movers and the footprint over the horizon, capped
+/// at [`EVADE_PLAN_CLEARANCE_M`]. Any clearance beats any contact, a later contact an earlier
+/// one, a larger clearance a smaller one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Evasion {
+    Contact(f64),
+    Clear(f64),
 }
 
-impl EvadeSearch<'_> {
-    /// Tries every action from `pose`, reached at step `depth` at time `t0_s`, by a sequence
-    /// that starts with `first` (`None` at the start). `true` once a sequence no mover strikes
-    /// is found, which ends the search.
-    fn explore(&mut self, pose: &Pose2, depth: usize, t0_s: f64, first: Option<Action>) -> bool {
-        let (period_s, horizon_s) = (self.period_s, self.horizon_s);
-        for &(action, vel) in self.order {
-            if self.tried >= EVADE_PLAN_MAX_STEPS {
-                return false;
-            }
-            let lead = first.unwrap_or(action);
-            // `chosen` passed the full check as the first step.
-            if !(depth == 0 && action == self.chosen)
-                && !sweep_clear_in(
-                    &self.guard.still_grid,
-                    self.robot,
-                    pose,
-                    action,
-                    period_s,
-                    STEP_FALLBACK_MARGIN_M,
-                )
-            {
-                continue;
-            }
-            self.tried += 1;
-            let step_s = period_s.min(horizon_s - t0_s);
-            let struck = self.guard.mover_strike_s(
-                self.robot,
-                pose,
-                vel,
-                (t0_s, step_s),
-                depth == 0,
-                self.margin_m,
-            );
-            if let Some(t) = struck {
-                if t > self.best.1 {
-                    self.best = (lead, t);
-                }
-                continue;
-            }
-            let t1_s = t0_s + step_s;
-            let next = integrate_unicycle(pose, vel, step_s);
-            if depth + 1 >= self.depth_limit || t1_s >= horizon_s {
-                let parked = BodyVelocity::from_wheels(self.robot, Action::Stop.wheel_speeds());
-                let t = self
-                    .guard
-                    .mover_strike_s(
-                        self.robot,
-                        &next,
-                        parked,
-                        (t1_s, horizon_s - t1_s),
-                        false,
-                        self.margin_m,
-                    )
-                    .unwrap_or(f64::INFINITY);
-                if t > self.best.1 {
-                    self.best = (lead, t);
-                    if t.is_infinite() {
-                        return true;
-                    }
-                }
-                continue;
-            }
-            if self.seen.insert((next.search_cell(), depth + 1))
-                && self.explore(&next, depth + 1, t1_s, Some(lead))
-            {
-                return true;
-            }
+impl Evasion {
+    fn beats(self, other: Self) -> bool {
+        match (self, other) {
+            (Self::Clear(a), Self::Clear(b)) | (Self::Contact(a), Self::Contact(b)) => a > b,
+            (Self::Clear(_), Self::Contact(_)) => true,
+            (Self::Contact(_), Self::Clear(_)) => false,
         }
-        false
+    }
+}
+
+/// Where a sequence of the planned evasion has brought the robot: its pose (decision frame),
+/// the time (s) and the least clearance from the movers so far (m).
+#[derive(Debug, Clone, Copy)]
+struct Roll {
+    pose: Pose2,
+    t_s: f64,
+    clear_m: f64,
+}
+
+/// Keeps `(lead, e)` in `best` if `e` beats what `best` holds (the first found stays on a tie).
+fn offer(best: &mut Option<(Action, Evasion)>, lead: Action, e: Evasion) {
+    if best.is_none_or(|(_, b)| e.beats(b)) {
+        *best = Some((lead, e));
     }
 }
 
