@@ -241,6 +241,12 @@ impl ShieldConfig {
                 });
             }
         }
+        if self.evade_plan_steps > MAX_EVADE_PLAN_STEPS {
+            return Err(TaskError::InvalidConfig {
+                field: "shield.evade_plan_steps",
+                reason: format!("must be at most {MAX_EVADE_PLAN_STEPS}"),
+            });
+        }
         Ok(())
     }
 
@@ -261,6 +267,10 @@ impl ShieldConfig {
 
 /// [`ShieldConfig::lookahead_s`]'s default, s.
 pub const SHIELD_LOOKAHEAD_S: f64 = 0.25;
+
+/// Most control steps [`ShieldConfig::evade_plan_steps`] may plan (it scores about five times
+/// its square of sequences per decision).
+pub const MAX_EVADE_PLAN_STEPS: u32 = 32;
 
 /// [`ShieldConfig::evade_horizon_s`]'s default, s: behind the shield it lifts S_d by 11.6–16.6
 /// points on the test seeds and changes at most 2 of 500 episodes in a static row
@@ -1363,6 +1373,10 @@ mod tests {
             },
             ShieldConfig {
                 evade_horizon_s: -0.5,
+                ..ShieldConfig::default()
+            },
+            ShieldConfig {
+                evade_plan_steps: MAX_EVADE_PLAN_STEPS + 1,
                 ..ShieldConfig::default()
             },
         ] {

@@ -696,7 +696,9 @@ impl FootprintGuard {
             order.iter().map(|&o| (held(o.0), o)).collect();
         keyed.sort_by(|x, y| y.0.total_cmp(&x.0));
         let order: Vec<(Action, BodyVelocity)> = keyed.into_iter().map(|(_, o)| o).collect();
-        let k = self.shield.evade_plan_steps;
+        // Steps past the horizon are never driven.
+        let horizon_steps = (self.shield.evade_horizon_s / self.config.safety_horizon_s).ceil();
+        let k = self.shield.evade_plan_steps.min(horizon_steps as u32);
         let start = Roll {
             pose: Pose2::new(0.0, 0.0, 0.0),
             t_s: 0.0,
@@ -754,7 +756,8 @@ impl FootprintGuard {
                 break;
             }
             let at_start = r.t_s == 0.0;
-            if !(at_start && action == chosen)
+            let checked = at_start && action == chosen;
+            if !checked
                 && !sweep_clear_in(
                     &self.still_grid,
                     robot,
