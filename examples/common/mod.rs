@@ -362,8 +362,8 @@ pub(crate) struct ShieldArgs {
     #[arg(long)]
     shield_fallback_margin_m: Option<f64>,
     /// How far ahead the safety shield checks moving obstacles against the robot in time, s:
-    /// an action one is predicted to strike is replaced by the one it strikes latest (default
-    /// 3; 0 = no evasion, the shield before session 22).
+    /// an action one is predicted to strike is replaced by a better one (default 4, 3 in
+    /// sessions 22–32; 0 = no evasion, the shield before session 22).
     #[arg(long)]
     shield_evade_horizon_s: Option<f64>,
     /// Do not let the safety shield's evasion back away from a moving obstacle (an action
@@ -373,8 +373,9 @@ pub(crate) struct ShieldArgs {
     no_shield_evade_reverse: bool,
     /// How many control steps ahead the safety shield's evasion plans: an action a moving
     /// obstacle is predicted to strike is replaced by the first of the sequence of up to this
-    /// many steps that it strikes latest (default 0: one action held for the whole horizon,
-    /// the evasion of sessions 22–32).
+    /// many steps that keeps farthest from its predicted path (default 6; 0 = one action held
+    /// for the whole horizon, struck latest: with `--shield-evade-horizon-s 3`, the evasion of
+    /// sessions 22–32).
     #[arg(long)]
     shield_evade_plan_steps: Option<u32>,
     /// Do not let a parked robot's planned escape back away (an action outside the paper's

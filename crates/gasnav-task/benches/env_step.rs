@@ -575,6 +575,21 @@ fn shield_replay_probe(name: &str, config: &TaskConfig, report: &impl Fn(&str, &
             "scan memory and evasion (3 s, backing away; default)",
             ShieldConfig::default(),
         ),
+        (
+            "scan memory and evasion held (4 s, backing away)",
+            ShieldConfig {
+                evade_horizon_s: 4.0,
+                ..ShieldConfig::default()
+            },
+        ),
+        (
+            "scan memory and evasion planned (4 s, 6 steps, backing away)",
+            ShieldConfig {
+                evade_horizon_s: 4.0,
+                evade_plan_steps: 6,
+                ..ShieldConfig::default()
+            },
+        ),
     ] {
         let guard = FootprintGuard::new(&config.vfh)
             .unwrap()

@@ -178,7 +178,8 @@ pub struct ShieldConfig {
     /// Tradition's check.
     pub escape_follow: bool,
     /// How many control steps ahead the evasion plans, count (0 = the evasion of sessions
-    /// 22–32: one action held for the whole horizon). With it, an action a mover is predicted
+    /// 22–32: one action held for the whole horizon; [`SHIELD_EVADE_PLAN_STEPS`] in the
+    /// default since session 33). With it, an action a mover is predicted
     /// to strike is replaced by the first action of the sequence of this many steps (one
     /// action held, then another, then parked to the horizon; each step clear of the still
     /// points) that keeps farthest from the movers' predicted paths: a robot whose every held
@@ -272,17 +273,24 @@ pub const SHIELD_LOOKAHEAD_S: f64 = 0.25;
 /// its square of sequences per decision).
 pub const MAX_EVADE_PLAN_STEPS: u32 = 32;
 
-/// [`ShieldConfig::evade_horizon_s`]'s default, s: behind the shield it lifts S_d by 11.6–16.6
-/// points on the test seeds and changes at most 2 of 500 episodes in a static row
-/// (docs/decisions.md, session 22).
-pub const SHIELD_EVADE_HORIZON_S: f64 = 3.0;
+/// [`ShieldConfig::evade_horizon_s`]'s default, s: 3 s from session 22, where behind the shield
+/// it lifts S_d by 11.6–16.6 points on the test seeds and changes at most 2 of 500 episodes in
+/// a static row; 4 s since session 33, with [`SHIELD_EVADE_PLAN_STEPS`] (docs/decisions.md).
+pub const SHIELD_EVADE_HORIZON_S: f64 = 4.0;
+
+/// [`ShieldConfig::evade_plan_steps`]'s default since session 33, count: with the 4 s horizon
+/// it lifts both learnt methods' shielded S_d on held-out episodes (ours +8.4 ± 1.5, Raw Data
+/// +4.6 ± 1.1 points); of the 4,000 shielded episodes of the other rows it changes 51 and 52
+/// (false movers), the outcome of 1 and 2 (docs/decisions.md).
+pub const SHIELD_EVADE_PLAN_STEPS: u32 = 6;
 
 impl Default for ShieldConfig {
     /// A quarter second ahead (half a control period; 0.5 s until session 15, which cost S_d
     /// successes on held-out episodes, docs/decisions.md), still within 2 cm, obstacles up to
     /// 0.3 m/s (S_d's movers drive at 0.05–0.15 m/s); blind-spot points remembered for 10 s;
-    /// movers evaded 3 s ahead, backing away when that is struck latest; a parked robot's
-    /// planned escape followed out of the pocket, backing away where nothing else leads out.
+    /// movers evaded 4 s ahead by a plan of 6 steps (backing away allowed) that keeps farthest
+    /// from their predicted paths; a parked robot's planned escape followed out of the pocket,
+    /// backing away where nothing else leads out.
     fn default() -> Self {
         Self {
             lookahead_s: SHIELD_LOOKAHEAD_S,
@@ -292,6 +300,7 @@ impl Default for ShieldConfig {
             evade_reverse: true,
             escape_reverse: true,
             escape_follow: true,
+            evade_plan_steps: SHIELD_EVADE_PLAN_STEPS,
             ..Self::STILL_SCAN
         }
     }
@@ -1398,8 +1407,8 @@ mod tests {
         let off = ShieldConfig::STILL_SCAN;
         assert!(!off.predicts_motion() && !off.remembers_blind_spot());
         assert_eq!(off.max_extrapolation_m(), 0.0);
-        // 0.3 m/s for the evasion's 3 s, or without it for a quarter second.
-        approx::assert_relative_eq!(ShieldConfig::default().max_extrapolation_m(), 0.9);
+        // 0.3 m/s for the evasion's 4 s, or without it for a quarter second.
+        approx::assert_relative_eq!(ShieldConfig::default().max_extrapolation_m(), 1.2);
         let not_evading = ShieldConfig {
             evade_horizon_s: 0.0,
             ..ShieldConfig::default()

@@ -25,7 +25,9 @@
 //! step and is driven straight back in. Tradition's check replans at every decision and never
 //! backs away. With [`ShieldConfig::evade_horizon_s`], an answer
 //! that a moving obstacle is predicted to strike (a parked robot in a mover's way, say) gives
-//! way to the action it strikes latest ([`FootprintGuard::evade`]), backing away
+//! way to the action it strikes latest when held ([`FootprintGuard::evade`]), or, with
+//! [`ShieldConfig::evade_plan_steps`] (the default since session 33), to the first action of
+//! the short sequence that keeps farthest from the movers' predicted paths, backing away
 //! ([`Action::Reverse`], which no policy outputs) with [`ShieldConfig::evade_reverse`]. The
 //! shield's check also sees what its [`ShieldConfig`] remembers between scans (moving
 //! obstacles extrapolated, low ones below the lowest beam; `scan_memory.rs`); Tradition's sees
@@ -706,8 +708,9 @@ impl FootprintGuard {
         };
         let mut best: Option<(Action, Evasion)> = None;
         for &(first, first_vel) in &order {
-            for held in (1..=k).rev() {
-                let Some(after) = self.roll(robot, start, (first, first_vel), held, chosen) else {
+            for first_steps in (1..=k).rev() {
+                let Some(after) = self.roll(robot, start, (first, first_vel), first_steps, chosen)
+                else {
                     continue;
                 };
                 let after = match after {
@@ -718,11 +721,13 @@ impl FootprintGuard {
                     }
                 };
                 offer(&mut best, first, self.park(robot, after));
-                for &(then, then_vel) in order.iter().filter(|&&(a, _)| a != first) {
-                    if held == k || then == Action::Stop {
-                        continue;
-                    }
-                    let e = match self.roll(robot, after, (then, then_vel), k - held, chosen) {
+                // Then another moving action for the rest (`Stop` is the parking above).
+                let rest = k - first_steps;
+                for &(then, then_vel) in order
+                    .iter()
+                    .filter(|&&(a, _)| rest > 0 && a != first && a != Action::Stop)
+                {
+                    let e = match self.roll(robot, after, (then, then_vel), rest, chosen) {
                         Some(Ok(r)) => self.park(robot, r),
                         Some(Err(contact)) => contact,
                         None => continue,
