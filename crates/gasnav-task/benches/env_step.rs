@@ -204,6 +204,78 @@ fn stages(c: &mut Criterion) {
     group.finish();
 }
 
+/// The shield's evasion alone, held and planned, in a state where it acts: a robot with a wall
+/// 4 cm behind its back, after four scans of a 0.2 m face crossing its path from its right at
+/// 0.13 m/s (gasnav-task's closed-loop unit test of the planned evasion, at t = 2 s).
+fn evasion_decisions(c: &mut Criterion) {
+    let robot = RobotModel::burger().unwrap();
+    let mount = robot.lidar_mount;
+    let lidar = gasnav_sim::LidarConfig::default();
+    let t = mount.translation.vector;
+    let mut group = c.benchmark_group("evasion_decision");
+    for (label, plan_steps) in [("held_4s", 0), ("planned_4s_6_steps", 6)] {
+        let shield = ShieldConfig {
+            evade_horizon_s: 4.0,
+            evade_plan_steps: plan_steps,
+            ..ShieldConfig::default()
+        };
+        let mut guard = FootprintGuard::new(&TaskConfig::default().vfh)
+            .unwrap()
+            .with_shield(shield)
+            .unwrap();
+        for step in 0..=4_u32 {
+            let time_s = 0.5 * f64::from(step);
+            let scan: Vec<Point3<f32>> = (-40..=40)
+                .map(|i| (-0.145, f64::from(i) * 0.01))
+                .chain((-10..=10).map(|i| (f64::from(i) * 0.01, -0.4 + 0.13 * time_s)))
+                .map(|(x, y)| Point3::new((x - t.x) as f32, y as f32, (0.25 - t.z) as f32))
+                .collect();
+            let info = gasnav_task::StepInfo {
+                step,
+                time_s,
+                episode_seed: 1,
+                action: None,
+                pose: gasnav_sim::Pose2::new(0.0, 0.0, 0.0),
+                clearance_m: 0.0,
+                collided: false,
+                contact: None,
+                concentration: 0.0,
+                ring: Vec::new(),
+                goal: Point2::origin(),
+                goal_changed: false,
+                goals_proposed: 0,
+                source: Point2::origin(),
+                distance_to_source_m: 1.0,
+                reward: None,
+                outcome: None,
+            };
+            guard.observe(&PolicyInput {
+                frame: &[],
+                spec: gasnav_sac::ObservationSpec {
+                    channels: 2,
+                    height: 1,
+                    width: 1,
+                    history: 1,
+                },
+                info: &info,
+                scan: &scan,
+                lidar_mount: &mount,
+                robot: &robot,
+                lidar: &lidar,
+            });
+        }
+        let stop = gasnav_sim::Action::Stop;
+        assert!(
+            guard.mover_contact_s(stop, &robot).is_some(),
+            "the evasion must act"
+        );
+        group.bench_function(label, |b| {
+            b.iter(|| black_box(guard.evade(black_box(stop), &[stop], &robot)));
+        });
+    }
+    group.finish();
+}
+
 /// One decision of an ensemble of `n` randomly initialised lite actors (the cost does not
 /// depend on the weights), mid-episode so that every call advances the LSTM state.
 fn policy_decisions(c: &mut Criterion) {
@@ -565,30 +637,32 @@ fn shield_replay_probe(name: &str, config: &TaskConfig, report: &impl Fn(&str, &
             },
         ),
         (
-            "scan memory and evasion (3 s), no backing away",
+            "scan memory and evasion (3 s, held), no backing away",
             ShieldConfig {
+                evade_horizon_s: 3.0,
+                evade_plan_steps: 0,
                 evade_reverse: false,
                 ..ShieldConfig::default()
             },
         ),
         (
-            "scan memory and evasion (3 s, backing away; default)",
+            "scan memory and evasion (3 s, held, backing away; sessions 23-32)",
+            ShieldConfig {
+                evade_horizon_s: 3.0,
+                evade_plan_steps: 0,
+                ..ShieldConfig::default()
+            },
+        ),
+        (
+            "scan memory and evasion (4 s, held, backing away)",
+            ShieldConfig {
+                evade_plan_steps: 0,
+                ..ShieldConfig::default()
+            },
+        ),
+        (
+            "scan memory and evasion (4 s, planned 6 steps, backing away; default)",
             ShieldConfig::default(),
-        ),
-        (
-            "scan memory and evasion held (4 s, backing away)",
-            ShieldConfig {
-                evade_horizon_s: 4.0,
-                ..ShieldConfig::default()
-            },
-        ),
-        (
-            "scan memory and evasion planned (4 s, 6 steps, backing away)",
-            ShieldConfig {
-                evade_horizon_s: 4.0,
-                evade_plan_steps: 6,
-                ..ShieldConfig::default()
-            },
         ),
     ] {
         let guard = FootprintGuard::new(&config.vfh)
@@ -622,6 +696,7 @@ fn shield_replay_probe(name: &str, config: &TaskConfig, report: &impl Fn(&str, &
 
 criterion_group!(
     benches,
+    evasion_decisions,
     fingerprint,
     cpu_probe,
     env_steps,
