@@ -230,25 +230,10 @@ fn evasion_decisions(c: &mut Criterion) {
                 .chain((-10..=10).map(|i| (f64::from(i) * 0.01, -0.4 + 0.13 * time_s)))
                 .map(|(x, y)| Point3::new((x - t.x) as f32, y as f32, (0.25 - t.z) as f32))
                 .collect();
-            let info = gasnav_task::StepInfo {
-                step,
-                time_s,
-                episode_seed: 1,
-                action: None,
-                pose: gasnav_sim::Pose2::new(0.0, 0.0, 0.0),
-                clearance_m: 0.0,
-                collided: false,
-                contact: None,
-                concentration: 0.0,
-                ring: Vec::new(),
-                goal: Point2::origin(),
-                goal_changed: false,
-                goals_proposed: 0,
-                source: Point2::origin(),
-                distance_to_source_m: 1.0,
-                reward: None,
-                outcome: None,
-            };
+            let mut info = gasnav_task::StepInfo::empty();
+            info.step = step;
+            info.time_s = time_s;
+            info.episode_seed = 1;
             guard.observe(&PolicyInput {
                 frame: &[],
                 spec: gasnav_sac::ObservationSpec {

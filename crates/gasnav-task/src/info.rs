@@ -57,7 +57,11 @@ pub struct StepInfo {
 }
 
 impl StepInfo {
-    pub(crate) fn empty() -> Self {
+    /// A record of nothing yet: step 0 at time 0, the robot at the origin, no readings, no
+    /// goal, clearance unknown (infinite). For callers that build a policy's input themselves
+    /// (tests, benchmarks) and set the fields they need.
+    #[must_use]
+    pub fn empty() -> Self {
         Self {
             step: 0,
             time_s: 0.0,

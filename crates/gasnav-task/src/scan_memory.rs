@@ -1211,6 +1211,14 @@ mod tests {
         assert_eq!(guard.first_safe(&[Action::Stop], &robot), Action::Stop);
     }
 
+    /// A guard with the default swept-footprint check and `shield`.
+    fn guard_with(shield: ShieldConfig) -> FootprintGuard {
+        FootprintGuard::new(&VfhConfig::default())
+            .unwrap()
+            .with_shield(shield)
+            .unwrap()
+    }
+
     /// A guard evading 1 s ahead (backing away too with `reverse`) that has tracked a face
     /// closing head-on at 0.1 m/s, now at x = 0.15 m, with the still points `behind` (LiDAR
     /// frame) in every scan.
@@ -1218,15 +1226,11 @@ mod tests {
         let robot = RobotModel::burger().unwrap();
         let mount = robot.lidar_mount;
         let pose = Pose2::new(0.0, 0.0, 0.0);
-        let evading = ShieldConfig {
+        let mut guard = guard_with(ShieldConfig {
             evade_horizon_s: 1.0,
             evade_reverse: reverse,
             ..ShieldConfig::default()
-        };
-        let mut guard = FootprintGuard::new(&VfhConfig::default())
-            .unwrap()
-            .with_shield(evading)
-            .unwrap();
+        });
         for (step, x) in [(1, 0.25), (2, 0.20), (3, 0.15)] {
             let mut scan = face_scan(x, &mount);
             scan.extend_from_slice(behind);
@@ -1286,15 +1290,11 @@ mod tests {
         let robot = RobotModel::burger().unwrap();
         let mount = robot.lidar_mount;
         let t = mount.translation.vector;
-        let evading = ShieldConfig {
+        let mut guard = guard_with(ShieldConfig {
             evade_horizon_s: 4.0,
             evade_plan_steps: plan_steps,
             ..ShieldConfig::default()
-        };
-        let mut guard = FootprintGuard::new(&VfhConfig::default())
-            .unwrap()
-            .with_shield(evading)
-            .unwrap();
+        });
         let f = &robot.footprint;
         let inside = |pose: &Pose2, p: &Point2<f64>| {
             let q = pose.to_isometry2().inverse_transform_point(p);
