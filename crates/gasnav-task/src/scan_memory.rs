@@ -269,8 +269,8 @@ impl ShieldConfig {
 /// [`ShieldConfig::lookahead_s`]'s default, s.
 pub const SHIELD_LOOKAHEAD_S: f64 = 0.25;
 
-/// Most control steps [`ShieldConfig::evade_plan_steps`] may plan (it scores about five times
-/// its square of sequences per decision).
+/// Most control steps [`ShieldConfig::evade_plan_steps`] may plan (a decision where the evasion
+/// acts scores up to about 20 times this many sequences of this many steps).
 pub const MAX_EVADE_PLAN_STEPS: u32 = 32;
 
 /// [`ShieldConfig::evade_horizon_s`]'s default, s: 3 s from session 22, where behind the shield
@@ -1279,8 +1279,8 @@ mod tests {
 
     /// Drives a robot at the origin, facing +x, that wants to stay where it is (`Stop`), behind
     /// a guard evading 4 s ahead with `plan_steps` (backing away too), for 10 s of 0.5 s
-    /// steps, while the still map-frame points `still` stand and the 0.2 m tall points
-    /// `mover(t)` move; returns the first time (s) either enters the robot's footprint and the
+    /// steps, while the still map-frame points `still` stand and the points `mover(t)` move
+    /// (all at 0.25 m, above the LiDAR); returns the first time (s) either enters the robot's footprint and the
     /// actions executed.
     fn stay_among(
         plan_steps: u32,
