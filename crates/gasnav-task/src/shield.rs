@@ -707,10 +707,19 @@ impl FootprintGuard {
             clear_m: EVADE_PLAN_CLEARANCE_M,
         };
         let mut best: Option<(Action, Evasion)> = None;
+        let mut prefixes = Vec::with_capacity(k as usize);
         for &(first, first_vel) in &order {
-            for first_steps in (1..=k).rev() {
-                let Some(after) = self.roll(robot, start, (first, first_vel), first_steps, chosen)
-                else {
+            // `first` held for 1 to k steps, each one step on from the one before.
+            prefixes.clear();
+            let mut at = Some(Ok(start));
+            for _ in 0..k {
+                if let Some(Ok(r)) = at {
+                    at = self.roll(robot, r, (first, first_vel), 1, chosen);
+                }
+                prefixes.push(at);
+            }
+            for (first_steps, &prefix) in (1..k + 1).zip(&prefixes).rev() {
+                let Some(after) = prefix else {
                     continue;
                 };
                 let after = match after {
