@@ -378,6 +378,10 @@ pub(crate) struct ShieldArgs {
     /// sessions 22–32).
     #[arg(long)]
     shield_evade_plan_steps: Option<u32>,
+    /// Slowest a moved point counts as a moving obstacle for the safety shield's evasion, m/s
+    /// (default 0.06): below it, a point's motion may be the LiDAR resampling a still face.
+    #[arg(long)]
+    shield_mover_min_speed_m_s: Option<f64>,
     /// Do not let a parked robot's planned escape back away (an action outside the paper's
     /// four, searched only where they have no plan; the shield before session 32).
     #[arg(long)]
@@ -413,6 +417,9 @@ impl ShieldArgs {
         shield.evade_plan_steps = self
             .shield_evade_plan_steps
             .unwrap_or(shield.evade_plan_steps);
+        shield.mover_min_speed_m_s = self
+            .shield_mover_min_speed_m_s
+            .unwrap_or(shield.mover_min_speed_m_s);
         shield.escape_reverse &= !self.no_shield_escape_reverse;
         shield.escape_follow &= !self.no_shield_escape_follow;
         config.vfh.step_fallback &= !self.no_step_fallback;

@@ -28,7 +28,8 @@
 //! - *tracked* ([`MOVER_TRACK_GATE_M`]): its previous point moved in the scan before with a
 //!   like velocity. A still face that the LiDAR samples at other spots as the robot drives past
 //!   it looks moved by a fraction of its sample spacing that changes from scan to scan;
-//! - *fast enough* ([`MOVER_MIN_SPEED_M_S`]): false motion barely clears the still tolerance;
+//! - *fast enough* ([`ShieldConfig::mover_min_speed_m_s`]): false motion barely clears the
+//!   still tolerance;
 //! - *fully looked up*: the previous scan kept every point within the largest step of it (a
 //!   still point entering the memory's reach has its true previous point beyond it). The
 //!   memory keeps points out to `max_speed_m_s` x `evade_horizon_s` beyond the check's reach
@@ -93,10 +94,10 @@ pub const MOVER_CLUSTER_SPEED_M_S: f64 = 0.05;
 /// (docs/decisions.md, session 22).
 pub const MOVER_TRACK_GATE_M: f64 = 0.05;
 
-/// Slowest a moved point counts as a mover for the shield's evasion, m/s: 1.5 times the 2 cm
-/// still tolerance per half-second scan. The false movers left after the other tests move
-/// barely beyond that tolerance (0.04–0.06 m/s); the robot (0.165 m/s) outruns a slower box,
-/// and S_d's drive at 0.05–0.15 m/s (docs/decisions.md, session 22).
+/// [`ShieldConfig::mover_min_speed_m_s`]'s default, m/s: 1.5 times the 2 cm still tolerance
+/// per half-second scan. The false movers left after the other tests move barely beyond that
+/// tolerance (0.04–0.06 m/s); the robot (0.165 m/s) outruns a slower box, and S_d's drive at
+/// 0.05–0.15 m/s (docs/decisions.md, session 22).
 pub const MOVER_MIN_SPEED_M_S: f64 = 0.06;
 
 /// Bearing bins of the previous scan's depth profile ([`OCCLUSION_MARGIN_M`]): 1 deg each.
@@ -187,6 +188,10 @@ pub struct ShieldConfig {
     /// would often clear it ([`FootprintGuard::evade`](crate::FootprintGuard::evade)).
     /// Replanned at every decision.
     pub evade_plan_steps: u32,
+    /// Slowest a moved point counts as a mover for the evasion, m/s (the *fast enough* test of
+    /// the module docs): below it a point's motion may be the LiDAR resampling a still face.
+    /// [`MOVER_MIN_SPEED_M_S`] in the default (0.06 in sessions 22–33).
+    pub mover_min_speed_m_s: f64,
 }
 
 impl ShieldConfig {
@@ -202,6 +207,7 @@ impl ShieldConfig {
         escape_reverse: false,
         escape_follow: false,
         evade_plan_steps: 0,
+        mover_min_speed_m_s: MOVER_MIN_SPEED_M_S,
     };
 
     /// `true` when moved points are extrapolated.
@@ -234,6 +240,7 @@ impl ShieldConfig {
             ("shield.blind_memory_s", self.blind_memory_s),
             ("shield.fallback_margin_m", self.fallback_margin_m),
             ("shield.evade_horizon_s", self.evade_horizon_s),
+            ("shield.mover_min_speed_m_s", self.mover_min_speed_m_s),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(TaskError::InvalidConfig {
@@ -517,7 +524,7 @@ impl ScanMemory {
                 self.predict_motion(config, dt_s, reach_m, &map_from_base, &previous_from_base);
             }
             if config.evades() {
-                self.track_movers(&map_from_base);
+                self.track_movers(config, &map_from_base);
                 self.drop_occluded(&previous_from_base, view);
             }
             self.predicted = self.added.len();
@@ -626,14 +633,15 @@ impl ScanMemory {
     }
 
     /// Sets `self.movers` to the moved points that are fast enough, tracked and in a coherent
-    /// cluster ([`MOVER_MIN_SPEED_M_S`], [`MOVER_TRACK_GATE_M`], [`MOVER_CLUSTER_POINTS`]), and
+    /// cluster ([`ShieldConfig::mover_min_speed_m_s`], [`MOVER_TRACK_GATE_M`],
+    /// [`MOVER_CLUSTER_POINTS`]), and
     /// remembers every moved point for the next scan's tracking.
-    fn track_movers(&mut self, map_from_base: &Isometry2<f64>) {
+    fn track_movers(&mut self, config: &ShieldConfig, map_from_base: &Isometry2<f64>) {
         let (r2, dv2, g2, min2) = (
             MOVER_CLUSTER_M * MOVER_CLUSTER_M,
             MOVER_CLUSTER_SPEED_M_S * MOVER_CLUSTER_SPEED_M_S,
             MOVER_TRACK_GATE_M * MOVER_TRACK_GATE_M,
-            MOVER_MIN_SPEED_M_S * MOVER_MIN_SPEED_M_S,
+            config.mover_min_speed_m_s * config.mover_min_speed_m_s,
         );
         let rotation = map_from_base.rotation;
         self.previous_here_moved.clear();
@@ -859,6 +867,15 @@ mod tests {
             evade_horizon_s: 3.0,
             ..ShieldConfig::default()
         };
+        movers_seen_with(&config, scans, reach_m)
+    }
+
+    /// [`movers_seen`] with the shield's `config`.
+    fn movers_seen_with(
+        config: &ShieldConfig,
+        scans: &[(Pose2, Vec<Point2<f64>>)],
+        reach_m: f64,
+    ) -> Vec<(Vec<Mover>, usize)> {
         let mut memory = ScanMemory::default();
         (1..)
             .zip(scans)
@@ -871,7 +888,7 @@ mod tests {
                     .collect();
                 let heights = vec![HIGH_M; all.len()];
                 memory.update(
-                    &config,
+                    config,
                     &step_info(step, *pose),
                     &view(),
                     &mut all,
@@ -954,8 +971,34 @@ mod tests {
     #[test]
     fn a_face_slower_than_the_minimum_speed_is_no_mover() {
         // 2.5 cm a scan (0.05 m/s), beyond the 2 cm still tolerance: the first pass sees it
-        // move, tracked and clustered, but the robot outruns it.
-        assert_moved_but_no_movers(&movers_after(&closing_face(&[0.6, 0.575, 0.55, 0.525])));
+        // move, tracked and clustered; it is a mover only where the minimum speed lets it be.
+        // At 2.125 cm a scan (0.0425 m/s) it is none with either minimum.
+        let closing = |speed_m_s: f64| {
+            let xs: Vec<f64> = (0..4)
+                .map(|k| 0.6 - 0.5 * speed_m_s * f64::from(k))
+                .collect();
+            closing_face(&xs)
+                .into_iter()
+                .map(|points| (Pose2::new(0.0, 0.0, 0.0), points))
+                .collect::<Vec<_>>()
+        };
+        for min_speed in [0.045, 0.06] {
+            let config = ShieldConfig {
+                evade_horizon_s: 3.0,
+                mover_min_speed_m_s: min_speed,
+                ..ShieldConfig::default()
+            };
+            assert_moved_but_no_movers(&movers_seen_with(&config, &closing(0.0425), 1.5));
+            let after = movers_seen_with(&config, &closing(0.05), 1.5);
+            if min_speed > 0.05 {
+                assert_moved_but_no_movers(&after);
+            } else {
+                assert!(after[1].0.is_empty(), "untracked: {:?}", after[1]);
+                for (movers, moved) in &after[2..] {
+                    assert!(movers.len() + 4 >= *moved, "{} of {moved}", movers.len());
+                }
+            }
+        }
     }
 
     #[test]
@@ -1386,6 +1429,10 @@ mod tests {
             },
             ShieldConfig {
                 evade_plan_steps: MAX_EVADE_PLAN_STEPS + 1,
+                ..ShieldConfig::default()
+            },
+            ShieldConfig {
+                mover_min_speed_m_s: f64::NAN,
                 ..ShieldConfig::default()
             },
         ] {

@@ -1091,6 +1091,13 @@ impl<P: Policy> Shielded<P> {
         &self.inner
     }
 
+    /// The shield's guard: what it saw in the last observed scan (e.g. its
+    /// [`movers`](FootprintGuard::movers)).
+    #[must_use]
+    pub const fn guard(&self) -> &FootprintGuard {
+        &self.guard
+    }
+
     /// Decisions since construction, and how many of them replaced the policy's first choice.
     #[must_use]
     pub const fn overrides(&self) -> (u64, u64) {
