@@ -97,7 +97,10 @@ pub const MOVER_TRACK_GATE_M: f64 = 0.05;
 /// [`ShieldConfig::mover_min_speed_m_s`]'s default, m/s: 1.5 times the 2 cm still tolerance
 /// per half-second scan. The false movers left after the other tests move barely beyond that
 /// tolerance (0.04–0.06 m/s); the robot (0.165 m/s) outruns a slower box, and S_d's drive at
-/// 0.05–0.15 m/s (docs/decisions.md, session 22).
+/// 0.05–0.15 m/s (docs/decisions.md, session 22). It hides S_d's slowest movers: within 0.6 m
+/// of the robot, those under 0.075 m/s are among the movers at 58 % of the decisions, the
+/// others at 93–94 % (94 % at 0.045 m/s). 0.045 m/s lifted Raw Data's shielded S_d on held-out
+/// episodes but not ours', so it stays an option (docs/decisions.md, session 34).
 pub const MOVER_MIN_SPEED_M_S: f64 = 0.06;
 
 /// Bearing bins of the previous scan's depth profile ([`OCCLUSION_MARGIN_M`]): 1 deg each.
@@ -189,8 +192,9 @@ pub struct ShieldConfig {
     /// Replanned at every decision.
     pub evade_plan_steps: u32,
     /// Slowest a moved point counts as a mover for the evasion, m/s (the *fast enough* test of
-    /// the module docs): below it a point's motion may be the LiDAR resampling a still face.
-    /// [`MOVER_MIN_SPEED_M_S`] in the default (0.06 in sessions 22–33).
+    /// the module docs): below it a point's motion may be the LiDAR resampling a still face,
+    /// and a slow mover's face is not evaded. [`MOVER_MIN_SPEED_M_S`] in the default (a
+    /// constant in sessions 22–33).
     pub mover_min_speed_m_s: f64,
 }
 
