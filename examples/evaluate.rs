@@ -9,7 +9,9 @@
 //! Writes `episodes.csv` (one line per episode) and `table.md` into `--out`; with
 //! `--audit-collisions` also `collisions.csv` and `collisions.md` (gasnav-task's
 //! `collision_audit`: what each collision touched, who moved, and how many steps before it the
-//! robot could still have kept clear, with the four actions and with a reverse).
+//! robot could still have kept clear, with the four actions and with a reverse); with
+//! `--audit-perception` also `perception.md` (gasnav-task's `perception_audit`: how well each
+//! shielded method's tracked movers match the simulator's moving obstacles).
 
 mod common;
 
@@ -18,7 +20,8 @@ use clap::Parser;
 use gasnav::expert::ExpertConfig;
 use gasnav::task::{
     Evaluation, EvaluationConfig, Metrics, PRESETS, PlumeModelConfig, Preset, TableMode,
-    collision_audit_table, evaluate, table_ii, table_iii, write_collisions_csv, write_episodes_csv,
+    collision_audit_table, evaluate, perception_audit_table, table_ii, table_iii,
+    write_collisions_csv, write_episodes_csv,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -99,6 +102,11 @@ struct Args {
     /// collisions.md.
     #[arg(long)]
     audit_collisions: bool,
+    /// Compare what each shielded method tracked as moving obstacles with the simulator's at
+    /// every decision (not in the paper): how often a near mover was seen, per speed band, the
+    /// tracked velocities' errors and the false movers; writes perception.md.
+    #[arg(long)]
+    audit_perception: bool,
     /// Output directory for episodes.csv and table.md.
     #[arg(long, default_value = "out/evaluate")]
     out: PathBuf,
@@ -166,6 +174,7 @@ fn main() -> Result<()> {
         first_seed_index: args.first_seed,
         parallel: !args.sequential,
         audit_collisions: args.audit_collisions,
+        audit_perception: args.audit_perception,
     };
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
@@ -178,6 +187,7 @@ fn main() -> Result<()> {
     let started = std::time::Instant::now();
     let mut all_episodes = Vec::new();
     let mut all_collisions = Vec::new();
+    let mut perception = Vec::new();
     let mut results: Vec<Vec<Option<Evaluation>>> = Vec::new();
     for preset in &presets {
         let mut config = preset.config(mode);
@@ -235,6 +245,9 @@ fn main() -> Result<()> {
             )?;
             all_episodes.extend(result.episodes.iter().cloned());
             all_collisions.extend(result.collisions.iter().cloned());
+            if let Some(p) = &result.perception {
+                perception.push((preset.name.to_owned(), method.clone(), p.clone()));
+            }
             row.push(Some(result));
         }
         results.push(row);
@@ -289,6 +302,13 @@ fn main() -> Result<()> {
         write_collisions_csv(&csv, &all_collisions)?;
         std::fs::write(args.out.join("collisions.md"), &audit)?;
         common::say!("collisions: {}", csv.display());
+    }
+    if args.audit_perception {
+        let audit = perception_audit_table(&perception);
+        common::say!("{audit}");
+        let path = args.out.join("perception.md");
+        std::fs::write(&path, &audit)?;
+        common::say!("perception: {}", path.display());
     }
     Ok(())
 }

@@ -187,6 +187,7 @@ fn main() -> Result<()> {
         first_seed_index: args.first_seed,
         parallel: true,
         audit_collisions: false,
+        audit_perception: false,
     };
     let per_preset_episodes = args.seeds as usize * args.episodes as usize;
     let selection = common::selection(false);

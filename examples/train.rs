@@ -1106,6 +1106,7 @@ fn main() -> Result<()> {
                 first_seed_index: config.eval_first_seed,
                 parallel: true,
                 audit_collisions: false,
+                audit_perception: false,
             };
             let actor = trainer.agent().actor().clone();
             let result = evaluate(

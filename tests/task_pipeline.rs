@@ -82,6 +82,7 @@ fn evaluation_is_reproducible_and_parallel_equals_sequential() {
         first_seed_index: 10,
         parallel: true,
         audit_collisions: true,
+        audit_perception: true,
     };
     let a = evaluate(&config, make, &run, &|_| {}).unwrap();
     run.parallel = false;
@@ -95,6 +96,13 @@ fn evaluation_is_reproducible_and_parallel_equals_sequential() {
             .all(|e| is_evaluation_seed(e.episode_seed))
     );
     assert!(a.episodes.iter().all(|e| e.seed_index >= 10));
+    // Every decision was audited; Tradition tracks no movers.
+    let perception = a.perception.as_ref().unwrap();
+    let steps: u64 = a.episodes.iter().map(|e| u64::from(e.steps)).sum();
+    assert_eq!(
+        (perception.decisions, perception.tracked_decisions),
+        (steps, 0)
+    );
     // The metrics are the episodes' rates.
     let successes = a
         .episodes

@@ -628,6 +628,7 @@ mod tests {
                 first_seed_index: 3,
                 parallel: false,
                 audit_collisions,
+                audit_perception: false,
             };
             evaluate(&config, || Ok(GreedyPolicy::default()), &run, &|_| {}).unwrap()
         };

@@ -5,13 +5,15 @@
 //! with a training seed (see [`crate::seeds`]). Seeds run in parallel (rayon, one environment
 //! and one policy per seed) or sequentially; the results are identical either way and sorted by
 //! (seed, episode). With [`EvaluationConfig::audit_collisions`] every collision is also audited
-//! ([`crate::collision_audit`]).
+//! ([`crate::collision_audit`]); with [`EvaluationConfig::audit_perception`], what the policy
+//! saw of the moving obstacles ([`crate::perception_audit`]).
 
 use crate::collision_audit::{CollisionRecord, EpisodeAuditor};
 use crate::config::TaskConfig;
 use crate::env::GasSearchEnv;
 use crate::error::{Result, TaskError};
 use crate::metrics::{EpisodeSummary, Metrics};
+use crate::perception_audit::PerceptionAudit;
 use crate::policy::{Policy, PolicyInput};
 use crate::seeds::{Component, component_seed, evaluation_seed};
 use gasnav_sac::Environment;
@@ -32,6 +34,9 @@ pub struct EvaluationConfig {
     /// Audit every collision ([`crate::collision_audit`]; slower: it copies the world every
     /// step and searches action sequences at each collision).
     pub audit_collisions: bool,
+    /// Compare the policy's tracked movers with the simulator's moving obstacles at every
+    /// decision ([`crate::perception_audit`]).
+    pub audit_perception: bool,
 }
 
 impl Default for EvaluationConfig {
@@ -43,6 +48,7 @@ impl Default for EvaluationConfig {
             first_seed_index: 0,
             parallel: true,
             audit_collisions: false,
+            audit_perception: false,
         }
     }
 }
@@ -57,6 +63,9 @@ pub struct Evaluation {
     /// The audited collisions in episode order (empty unless
     /// [`EvaluationConfig::audit_collisions`]).
     pub collisions: Vec<CollisionRecord>,
+    /// What the policy saw of the moving obstacles, over every seed (`None` unless
+    /// [`EvaluationConfig::audit_perception`]).
+    pub perception: Option<PerceptionAudit>,
 }
 
 /// Runs one episode from `seed` with `policy`, calling `observe` after the reset and after
@@ -71,12 +80,30 @@ pub fn run_episode(
     labels: (&str, u32, u32),
     observe: &mut dyn FnMut(&GasSearchEnv),
 ) -> Result<EpisodeSummary> {
+    run_episode_observed(env, policy, seed, labels, observe, &mut |_, _| {})
+}
+
+/// [`run_episode`], also calling `decided` after each of the policy's decisions and before its
+/// step runs, with the environment as the policy saw it and the policy (e.g. for a
+/// [`PerceptionAudit`](crate::PerceptionAudit)).
+///
+/// # Errors
+/// Environment and policy errors.
+pub fn run_episode_observed(
+    env: &mut GasSearchEnv,
+    policy: &mut dyn Policy,
+    seed: u64,
+    labels: (&str, u32, u32),
+    observe: &mut dyn FnMut(&GasSearchEnv),
+    decided: &mut dyn FnMut(&GasSearchEnv, &dyn Policy),
+) -> Result<EpisodeSummary> {
     let (preset, seed_index, episode) = labels;
     env.reset(seed)?;
     policy.reset(component_seed(seed, Component::Policy));
     observe(env);
     loop {
         let action = policy.act(&PolicyInput::from_env(env)?)?;
+        decided(env, &*policy);
         let outcome = env.step_action(action)?;
         observe(env);
         if outcome.done() {
@@ -87,23 +114,29 @@ pub fn run_episode(
         .ok_or(TaskError::NotReset)
 }
 
-/// The episodes of one seed and, when audited, their collisions.
-type SeedRun = (Vec<EpisodeSummary>, Vec<CollisionRecord>);
+/// The episodes of one seed and, when audited, their collisions and what the policy saw.
+type SeedRun = (
+    Vec<EpisodeSummary>,
+    Vec<CollisionRecord>,
+    Option<PerceptionAudit>,
+);
 
 fn run_seed(
     config: &TaskConfig,
     policy: &mut dyn Policy,
     seed_index: u32,
     episodes: u32,
-    audit: bool,
+    evaluation: &EvaluationConfig,
 ) -> Result<SeedRun> {
     let mut env = GasSearchEnv::new(config.clone())?;
     let mut summaries = Vec::with_capacity(episodes as usize);
     let mut records = Vec::new();
     let mut auditor = EpisodeAuditor::new();
+    let audit = evaluation.audit_collisions;
+    let mut perception = evaluation.audit_perception.then(PerceptionAudit::new);
     for e in 0..episodes {
         let mut audit_error = None;
-        let summary = run_episode(
+        let summary = run_episode_observed(
             &mut env,
             policy,
             evaluation_seed(seed_index, e),
@@ -116,6 +149,11 @@ fn run_seed(
                     audit_error = Some(err);
                 }
             },
+            &mut |env, policy| {
+                if let Some(p) = perception.as_mut() {
+                    p.observe_decision(env, policy);
+                }
+            },
         )?;
         if let Some(err) = audit_error {
             return Err(err);
@@ -123,7 +161,7 @@ fn run_seed(
         records.extend(auditor.take(&summary.preset, &summary.method, seed_index, e));
         summaries.push(summary);
     }
-    Ok((summaries, records))
+    Ok((summaries, records, perception))
 }
 
 /// Evaluates the policies made by `make_policy` (one per seed) on `config`.
@@ -161,7 +199,7 @@ where
             &mut policy,
             s,
             evaluation.episodes_per_seed,
-            evaluation.audit_collisions,
+            evaluation,
         );
         progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
         r
@@ -173,10 +211,16 @@ where
     };
     let mut episodes = Vec::new();
     let mut collisions = Vec::new();
+    let mut perception: Option<PerceptionAudit> = None;
     for r in per_seed {
-        let (e, c) = r?;
+        let (e, c, p) = r?;
         episodes.extend(e);
         collisions.extend(c);
+        if let Some(p) = p {
+            perception
+                .get_or_insert_with(PerceptionAudit::new)
+                .merge(&p);
+        }
     }
     let metrics = Metrics::from_episodes(&episodes).ok_or_else(|| TaskError::InvalidConfig {
         field: "evaluation",
@@ -186,5 +230,6 @@ where
         episodes,
         metrics,
         collisions,
+        perception,
     })
 }

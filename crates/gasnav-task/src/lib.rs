@@ -11,6 +11,7 @@ mod info;
 mod low_memory;
 mod metrics;
 mod paired;
+pub mod perception_audit;
 mod policy;
 mod preset;
 mod sac_policy;
@@ -41,10 +42,13 @@ pub use episode_csv::{
     write_episodes_csv,
 };
 pub use error::{Result, TaskError};
-pub use evaluate::{Evaluation, EvaluationConfig, evaluate, run_episode};
+pub use evaluate::{Evaluation, EvaluationConfig, evaluate, run_episode, run_episode_observed};
 pub use info::{RingReading, StepInfo};
 pub use metrics::{EpisodeOutcome, EpisodeSummary, MeanStd, Metrics, SeedMetrics};
 pub use paired::{PairedEstimate, PairedRow, PairedTotal, paired_differences, paired_total};
+pub use perception_audit::{
+    AUDIT_NEAR_M, AUDIT_ON_BODY_M, AUDIT_SPEED_BANDS_M_S, PerceptionAudit, perception_audit_table,
+};
 pub use policy::{GreedyPolicy, Policy, PolicyInput, RandomPolicy};
 pub use preset::{
     PAPER_NAVIGATION, PAPER_OURS, PAPER_TRADITION, PRESETS, PaperCell, Preset, TableMode,

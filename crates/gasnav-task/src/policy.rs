@@ -12,7 +12,7 @@ use crate::info::StepInfo;
 use crate::vfh::wrap_angle;
 use gasnav_sac::{Environment, ObservationSpec};
 use gasnav_sim::{Action, LidarConfig, RobotModel};
-use nalgebra::{Isometry3, Point3};
+use nalgebra::{Isometry3, Point2, Point3, Vector2};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -89,6 +89,14 @@ pub trait Policy {
         let first = self.act(input)?;
         Ok(first_then_index_order(first))
     }
+
+    /// The moving obstacles this policy tracked at its last decision, for audits
+    /// ([`PerceptionAudit`](crate::PerceptionAudit)): points and velocities, m and m/s, in the
+    /// `base_footprint` frame of that decision's pose. `None` (the default) for a policy that
+    /// tracks none; the safety shield ([`Shielded`](crate::Shielded)) reports its movers.
+    fn tracked_movers(&self) -> Option<&[(Point2<f64>, Vector2<f64>)]> {
+        None
+    }
 }
 
 /// `first`, then the other actions in index order.
@@ -117,6 +125,9 @@ impl<P: Policy + ?Sized> Policy for Box<P> {
     }
     fn rank(&mut self, input: &PolicyInput<'_>) -> Result<[Action; Action::COUNT]> {
         (**self).rank(input)
+    }
+    fn tracked_movers(&self) -> Option<&[(Point2<f64>, Vector2<f64>)]> {
+        (**self).tracked_movers()
     }
 }
 

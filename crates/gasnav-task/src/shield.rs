@@ -1126,6 +1126,11 @@ impl<P: Policy> Policy for Shielded<P> {
         self.overrides += u64::from(chosen != ranked[0]);
         Ok(chosen)
     }
+
+    /// The guard's [`movers`](FootprintGuard::movers) (empty unless its shield evades).
+    fn tracked_movers(&self) -> Option<&[(Point2<f64>, nalgebra::Vector2<f64>)]> {
+        Some(self.guard.movers())
+    }
 }
 
 /// The order in which the shield tries actions, given the policy's `ranked` actions: the
@@ -1756,6 +1761,7 @@ mod tests {
             first_seed_index: 7,
             parallel: false,
             audit_collisions: false,
+            audit_perception: false,
         };
         let collisions = |shielded: bool| {
             let vfh = config.vfh.clone();
