@@ -20,8 +20,9 @@
 
 use crate::env::GasSearchEnv;
 use crate::policy::Policy;
+use crate::scan_memory::Mover;
 use gasnav_sim::{Obstacle, World};
-use nalgebra::{Point2, Vector2};
+use nalgebra::Point2;
 use std::fmt::Write as _;
 
 /// A moving obstacle counts for [`PerceptionAudit`]'s *seen* rate while its footprint lies
@@ -101,7 +102,7 @@ impl PerceptionAudit {
 
     /// [`PerceptionAudit::observe_decision`] with the world and the movers (`base_footprint`
     /// frame of the world's current pose, m and m/s; `None` when the policy tracks none).
-    pub fn observe(&mut self, world: &World, movers: Option<&[(Point2<f64>, Vector2<f64>)]>) {
+    pub fn observe(&mut self, world: &World, movers: Option<&[Mover]>) {
         self.decisions += 1;
         let Some(movers) = movers else {
             return;
@@ -109,7 +110,7 @@ impl PerceptionAudit {
         self.tracked_decisions += 1;
         let pose = world.pose();
         let map_from_base = pose.to_isometry2();
-        let in_map: Vec<(Point2<f64>, Vector2<f64>)> = movers
+        let in_map: Vec<Mover> = movers
             .iter()
             .map(|(p, v)| (map_from_base * p, map_from_base.rotation * v))
             .collect();
@@ -238,6 +239,7 @@ mod tests {
     use gasnav_sim::{
         Motion, ObstacleKind, Pose2, RobotModel, Room, Scene, SceneKind, WorldConfig,
     };
+    use nalgebra::Vector2;
 
     /// A 4 x 4 m room with the robot at the origin facing +x, a 0.2 m box driving at
     /// `velocity` with its centre 0.4 m ahead, and a still box far off.
@@ -308,10 +310,9 @@ mod tests {
             let run = EvaluationConfig {
                 seeds: 1,
                 episodes_per_seed: 3,
-                first_seed_index: 0,
                 parallel: false,
-                audit_collisions: false,
                 audit_perception,
+                ..EvaluationConfig::default()
             };
             let make = || Shielded::new(GreedyPolicy::default(), &config.vfh);
             evaluate(&config, make, &run, &|_| {}).unwrap()

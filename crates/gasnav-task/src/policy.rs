@@ -9,10 +9,11 @@
 use crate::env::GasSearchEnv;
 use crate::error::{Result, TaskError};
 use crate::info::StepInfo;
+use crate::scan_memory::Mover;
 use crate::vfh::wrap_angle;
 use gasnav_sac::{Environment, ObservationSpec};
 use gasnav_sim::{Action, LidarConfig, RobotModel};
-use nalgebra::{Isometry3, Point2, Point3, Vector2};
+use nalgebra::{Isometry3, Point3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -94,7 +95,7 @@ pub trait Policy {
     /// ([`PerceptionAudit`](crate::PerceptionAudit)): points and velocities, m and m/s, in the
     /// `base_footprint` frame of that decision's pose. `None` (the default) for a policy that
     /// tracks none; the safety shield ([`Shielded`](crate::Shielded)) reports its movers.
-    fn tracked_movers(&self) -> Option<&[(Point2<f64>, Vector2<f64>)]> {
+    fn tracked_movers(&self) -> Option<&[Mover]> {
         None
     }
 }
@@ -126,7 +127,7 @@ impl<P: Policy + ?Sized> Policy for Box<P> {
     fn rank(&mut self, input: &PolicyInput<'_>) -> Result<[Action; Action::COUNT]> {
         (**self).rank(input)
     }
-    fn tracked_movers(&self) -> Option<&[(Point2<f64>, Vector2<f64>)]> {
+    fn tracked_movers(&self) -> Option<&[Mover]> {
         (**self).tracked_movers()
     }
 }

@@ -117,6 +117,10 @@ pub const OCCLUSION_MARGIN_M: f64 = 0.05;
 /// Most points the blind-spot memory holds (the newest are kept).
 const MAX_REMEMBERED: usize = 8192;
 
+/// A tracked mover: a point of a moving obstacle and its velocity (m and m/s; the frame is the
+/// caller's: `base_footprint` of the scan it was seen in, or `map`).
+pub type Mover = (Point2<f64>, Vector2<f64>);
+
 /// What the safety shield adds to Tradition's swept-footprint check: what it remembers between
 /// scans (see the module docs) and its second-pass margin. [`ShieldConfig::STILL_SCAN`] turns
 /// all of it off: the check then sees the current scan only and falls back to no margin, as the
@@ -408,17 +412,17 @@ pub(crate) struct ScanMemory {
     /// The movers (the moved points that pass the tests of the module docs; current
     /// `base_footprint` frame) and their velocities, m/s: what the shield's evasion
     /// extrapolates in time.
-    movers: Vec<(Point2<f64>, Vector2<f64>)>,
+    movers: Vec<Mover>,
     /// Scratch: while the shield evades, every moved point with a complete lookup.
     moved_points: Vec<Moved>,
     /// The previous scan's moved points and their velocities (map frame): the tracks the next
     /// scan's moved points continue. Only kept while the shield evades.
-    previous_moved: Vec<(Point2<f64>, Vector2<f64>)>,
+    previous_moved: Vec<Mover>,
     /// The previous scan's nearest point at or above the LiDAR per bearing bin, seen from where
     /// the LiDAR was ([`OCCLUSION_BINS`]), m. Only kept while the shield evades.
     previous_depth: Vec<f64>,
     /// Scratch: `previous_moved` in the current frame.
-    previous_here_moved: Vec<(Point2<f64>, Vector2<f64>)>,
+    previous_here_moved: Vec<Mover>,
     /// How many of the points the last update added are predicted positions (they come first).
     predicted: usize,
     /// Scratch.
@@ -445,7 +449,7 @@ impl ScanMemory {
     /// The movers (the moved points that pass the tests of the module docs) and their
     /// velocities (m/s), current `base_footprint` frame, as of the last update; empty unless
     /// the shield evades.
-    pub(crate) fn movers(&self) -> &[(Point2<f64>, Vector2<f64>)] {
+    pub(crate) fn movers(&self) -> &[Mover] {
         &self.movers
     }
 
@@ -850,9 +854,6 @@ mod tests {
         assert!(added(&mut memory, &step_info(1, pose), &face(0.52), LOW_M).is_empty());
         assert!(added(&mut memory, &step_info(2, pose), &face(0.44), LOW_M).is_empty());
     }
-
-    /// A mover's position and velocity.
-    type Mover = (Point2<f64>, Vector2<f64>);
 
     /// The evasion's movers and the first pass's moved points after each of `scans`, seen half a
     /// second apart by the robot at the origin (map frame, at [`HIGH_M`]).

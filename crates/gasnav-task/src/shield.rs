@@ -35,7 +35,7 @@
 
 use crate::error::Result;
 use crate::policy::{Policy, PolicyInput};
-use crate::scan_memory::{LidarView, ScanMemory, ShieldConfig};
+use crate::scan_memory::{LidarView, Mover, ScanMemory, ShieldConfig};
 use crate::vfh::VfhConfig;
 use gasnav_sim::{Action, BodyVelocity, Footprint, Pose2, RobotModel, integrate_unicycle};
 use nalgebra::{Point2, Point3, Vector3};
@@ -808,7 +808,7 @@ impl FootprintGuard {
     /// The movers of the last observed scan and their velocities, m/s (`base_footprint` frame):
     /// what [`FootprintGuard::evade`] extrapolates; empty unless the shield evades.
     #[must_use]
-    pub fn movers(&self) -> &[(Point2<f64>, nalgebra::Vector2<f64>)] {
+    pub fn movers(&self) -> &[Mover] {
         self.memory.movers()
     }
 
@@ -1128,7 +1128,7 @@ impl<P: Policy> Policy for Shielded<P> {
     }
 
     /// The guard's [`movers`](FootprintGuard::movers) (empty unless its shield evades).
-    fn tracked_movers(&self) -> Option<&[(Point2<f64>, nalgebra::Vector2<f64>)]> {
+    fn tracked_movers(&self) -> Option<&[Mover]> {
         Some(self.guard.movers())
     }
 }
