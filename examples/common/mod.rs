@@ -382,6 +382,14 @@ pub(crate) struct ShieldArgs {
     /// (default 0.06): below it, a point's motion may be the LiDAR resampling a still face.
     #[arg(long)]
     shield_mover_min_speed_m_s: Option<f64>,
+    /// How far the safety shield grows each moving obstacle's outline over the scan's points
+    /// connected to it, m (default 0: the points that moved only).
+    #[arg(long)]
+    shield_mover_extent_m: Option<f64>,
+    /// Give each moving obstacle one velocity, fitted to its whole outline against the previous
+    /// scan, instead of each point its face's normal velocity.
+    #[arg(long)]
+    shield_mover_fit_velocity: bool,
     /// Do not let a parked robot's planned escape back away (an action outside the paper's
     /// four, searched only where they have no plan; the shield before session 32).
     #[arg(long)]
@@ -420,6 +428,8 @@ impl ShieldArgs {
         shield.mover_min_speed_m_s = self
             .shield_mover_min_speed_m_s
             .unwrap_or(shield.mover_min_speed_m_s);
+        shield.mover_extent_m = self.shield_mover_extent_m.unwrap_or(shield.mover_extent_m);
+        shield.mover_fit_velocity |= self.shield_mover_fit_velocity;
         shield.escape_reverse &= !self.no_shield_escape_reverse;
         shield.escape_follow &= !self.no_shield_escape_follow;
         config.vfh.step_fallback &= !self.no_step_fallback;

@@ -10,6 +10,7 @@ mod evaluate;
 mod info;
 mod low_memory;
 mod metrics;
+mod mover_objects;
 mod paired;
 pub mod perception_audit;
 mod policy;
@@ -45,6 +46,7 @@ pub use error::{Result, TaskError};
 pub use evaluate::{Evaluation, EvaluationConfig, evaluate, run_episode, run_episode_observed};
 pub use info::{RingReading, StepInfo};
 pub use metrics::{EpisodeOutcome, EpisodeSummary, MeanStd, Metrics, SeedMetrics};
+pub use mover_objects::OUTLINE_LINK_M;
 pub use paired::{PairedEstimate, PairedRow, PairedTotal, paired_differences, paired_total};
 pub use perception_audit::{
     AUDIT_NEAR_M, AUDIT_ON_BODY_M, AUDIT_SPEED_BANDS_M_S, PerceptionAudit, perception_audit_table,

@@ -56,6 +56,7 @@
 
 use crate::error::{Result, TaskError};
 use crate::info::StepInfo;
+use crate::mover_objects::{ObjectScratch, ObjectSettings, objectify};
 use crate::shield::PointGrid;
 use gasnav_sim::Pose2;
 use nalgebra::{Isometry2, Point2, Vector2, Vector3};
@@ -200,6 +201,15 @@ pub struct ShieldConfig {
     /// and a slow mover's face is not evaded. [`MOVER_MIN_SPEED_M_S`] in the default (a
     /// constant in sessions 22–33).
     pub mover_min_speed_m_s: f64,
+    /// How far the shield grows each mover object's outline over the scan's points connected
+    /// to it, m (0 = the movers' own points only, as before session 35): the faces of a moving
+    /// box that slide along themselves look still, and the motion tests drop a face's ends
+    /// (`mover_objects.rs`).
+    pub mover_extent_m: f64,
+    /// Give each mover object one velocity, fitted to its whole outline against the previous
+    /// scan, instead of each point its face's normal velocity (`mover_objects.rs`; off before
+    /// session 35).
+    pub mover_fit_velocity: bool,
 }
 
 impl ShieldConfig {
@@ -216,6 +226,8 @@ impl ShieldConfig {
         escape_follow: false,
         evade_plan_steps: 0,
         mover_min_speed_m_s: MOVER_MIN_SPEED_M_S,
+        mover_extent_m: 0.0,
+        mover_fit_velocity: false,
     };
 
     /// `true` when moved points are extrapolated.
@@ -249,6 +261,7 @@ impl ShieldConfig {
             ("shield.fallback_margin_m", self.fallback_margin_m),
             ("shield.evade_horizon_s", self.evade_horizon_s),
             ("shield.mover_min_speed_m_s", self.mover_min_speed_m_s),
+            ("shield.mover_extent_m", self.mover_extent_m),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(TaskError::InvalidConfig {
@@ -431,6 +444,7 @@ pub(crate) struct ScanMemory {
     candidates: Vec<Point2<f64>>,
     added: Vec<Point2<f64>>,
     still_hidden: Vec<Seen>,
+    objects: ObjectScratch,
 }
 
 impl ScanMemory {
@@ -534,6 +548,19 @@ impl ScanMemory {
             if config.evades() {
                 self.track_movers(config, &map_from_base);
                 self.drop_occluded(&previous_from_base, view);
+                let settings = ObjectSettings {
+                    extent_m: config.mover_extent_m,
+                    fit_velocity: config.mover_fit_velocity,
+                    dt_s,
+                    max_speed_m_s: config.max_speed_m_s,
+                };
+                objectify(
+                    &mut self.movers,
+                    &self.candidates,
+                    &self.grid,
+                    &settings,
+                    &mut self.objects,
+                );
             }
             self.predicted = self.added.len();
             if config.remembers_blind_spot() {
@@ -1002,6 +1029,45 @@ mod tests {
                 for (movers, moved) in &after[2..] {
                     assert!(movers.len() + 4 >= *moved, "{} of {moved}", movers.len());
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn a_box_sliding_along_its_near_face_is_one_object_with_its_velocity() {
+        // A 0.2 m box's face across the robot's view at x = 0.6 slides along itself (-y, 0.1
+        // m/s; 1 cm samples, so it looks still but for its end), and its leading face at the low
+        // y end closes along its normal: only that face's points are movers, with the box's
+        // velocity. Grown over the box, the object has the sliding face too; fitted, every
+        // point has the box's velocity.
+        let box_at = |y0: f64| -> Vec<Point2<f64>> {
+            let near = (0..=20).map(|i| Point2::new(0.6, y0 + f64::from(i) * 0.01));
+            let leading = (1..=20).map(|i| Point2::new(0.6 + f64::from(i) * 0.01, y0));
+            near.chain(leading).collect()
+        };
+        let scans: Vec<_> = (0..4)
+            .map(|k| {
+                (
+                    Pose2::new(0.0, 0.0, 0.0),
+                    box_at(0.25 - 0.05 * f64::from(k)),
+                )
+            })
+            .collect();
+        let config = |extent_m: f64, fit: bool| ShieldConfig {
+            evade_horizon_s: 3.0,
+            mover_extent_m: extent_m,
+            mover_fit_velocity: fit,
+            ..ShieldConfig::default()
+        };
+        let near_face = |movers: &[Mover]| movers.iter().filter(|(p, _)| p.x < 0.605).count();
+        let points_only = movers_seen_with(&config(0.0, false), &scans, 1.5);
+        let grown = movers_seen_with(&config(0.25, true), &scans, 1.5);
+        for ((only, _), (object, _)) in points_only.iter().zip(&grown).skip(2) {
+            assert!(only.len() >= 10 && near_face(only) <= 4, "{only:?}");
+            assert!(near_face(object) >= 20, "{object:?}");
+            for (_, v) in object {
+                approx::assert_relative_eq!(v.x, 0.0, epsilon = 5e-3);
+                approx::assert_relative_eq!(v.y, -0.1, epsilon = 5e-3);
             }
         }
     }
