@@ -379,17 +379,19 @@ pub(crate) struct ShieldArgs {
     #[arg(long)]
     shield_evade_plan_steps: Option<u32>,
     /// Slowest a moved point counts as a moving obstacle for the safety shield's evasion, m/s
-    /// (default 0.06): below it, a point's motion may be the LiDAR resampling a still face.
+    /// (default 0.045, 0.06 until session 34): below it, a point's motion may be the LiDAR
+    /// resampling a still face.
     #[arg(long)]
     shield_mover_min_speed_m_s: Option<f64>,
     /// How far the safety shield grows each moving obstacle's outline over the scan's points
-    /// connected to it, m (default 0: the points that moved only).
+    /// connected to it, m (default 0.25; 0 = the points that moved only, the shield before
+    /// session 35).
     #[arg(long)]
     shield_mover_extent_m: Option<f64>,
-    /// Give each moving obstacle one velocity, fitted to its whole outline against the previous
-    /// scan, instead of each point its face's normal velocity.
+    /// Do not fit one velocity to each moving obstacle's whole outline: each point keeps its
+    /// face's normal velocity (the shield before session 35).
     #[arg(long)]
-    shield_mover_fit_velocity: bool,
+    no_shield_mover_fit_velocity: bool,
     /// Do not let a parked robot's planned escape back away (an action outside the paper's
     /// four, searched only where they have no plan; the shield before session 32).
     #[arg(long)]
@@ -429,7 +431,7 @@ impl ShieldArgs {
             .shield_mover_min_speed_m_s
             .unwrap_or(shield.mover_min_speed_m_s);
         shield.mover_extent_m = self.shield_mover_extent_m.unwrap_or(shield.mover_extent_m);
-        shield.mover_fit_velocity |= self.shield_mover_fit_velocity;
+        shield.mover_fit_velocity &= !self.no_shield_mover_fit_velocity;
         shield.escape_reverse &= !self.no_shield_escape_reverse;
         shield.escape_follow &= !self.no_shield_escape_follow;
         config.vfh.step_fallback &= !self.no_step_fallback;

@@ -212,11 +212,49 @@ fn evasion_decisions(c: &mut Criterion) {
     let mount = robot.lidar_mount;
     let lidar = gasnav_sim::LidarConfig::default();
     let t = mount.translation.vector;
+    // A wall behind the robot and a 0.2 m box closing on it from the side at 0.13 m/s: its near
+    // face closes along its normal, its side face slides along itself.
+    let scan_at = |step: u32| -> Vec<Point3<f32>> {
+        let y_face = -0.4 + 0.13 * 0.5 * f64::from(step);
+        (-40..=40)
+            .map(|i| (-0.145, f64::from(i) * 0.01))
+            .chain((-10..=10).map(|i| (f64::from(i) * 0.01, y_face)))
+            .chain((1..=20).map(|i| (0.1, y_face - f64::from(i) * 0.01)))
+            .map(|(x, y)| Point3::new((x - t.x) as f32, y as f32, (0.25 - t.z) as f32))
+            .collect()
+    };
+    let observe = |guard: &mut FootprintGuard, step: u32, scan: &[Point3<f32>]| {
+        let mut info = gasnav_task::StepInfo::empty();
+        info.step = step;
+        info.time_s = 0.5 * f64::from(step);
+        info.episode_seed = 1;
+        guard.observe(&PolicyInput {
+            frame: &[],
+            spec: gasnav_sac::ObservationSpec {
+                channels: 2,
+                height: 1,
+                width: 1,
+                history: 1,
+            },
+            info: &info,
+            scan,
+            lidar_mount: &mount,
+            robot: &robot,
+            lidar: &lidar,
+        });
+    };
     let mut group = c.benchmark_group("evasion_decision");
-    for (label, plan_steps) in [("held_4s", 0), ("planned_4s_6_steps", 6)] {
+    let mut scan_update = Vec::new();
+    for (label, plan_steps, objects) in [
+        ("held_4s", 0, false),
+        ("planned_4s_6_steps", 6, false),
+        ("planned_4s_6_steps_objects", 6, true),
+    ] {
         let shield = ShieldConfig {
             evade_horizon_s: 4.0,
             evade_plan_steps: plan_steps,
+            mover_extent_m: if objects { 0.25 } else { 0.0 },
+            mover_fit_velocity: objects,
             ..ShieldConfig::default()
         };
         let mut guard = FootprintGuard::new(&TaskConfig::default().vfh)
@@ -224,30 +262,7 @@ fn evasion_decisions(c: &mut Criterion) {
             .with_shield(shield)
             .unwrap();
         for step in 0..=4_u32 {
-            let time_s = 0.5 * f64::from(step);
-            let scan: Vec<Point3<f32>> = (-40..=40)
-                .map(|i| (-0.145, f64::from(i) * 0.01))
-                .chain((-10..=10).map(|i| (f64::from(i) * 0.01, -0.4 + 0.13 * time_s)))
-                .map(|(x, y)| Point3::new((x - t.x) as f32, y as f32, (0.25 - t.z) as f32))
-                .collect();
-            let mut info = gasnav_task::StepInfo::empty();
-            info.step = step;
-            info.time_s = time_s;
-            info.episode_seed = 1;
-            guard.observe(&PolicyInput {
-                frame: &[],
-                spec: gasnav_sac::ObservationSpec {
-                    channels: 2,
-                    height: 1,
-                    width: 1,
-                    history: 1,
-                },
-                info: &info,
-                scan: &scan,
-                lidar_mount: &mount,
-                robot: &robot,
-                lidar: &lidar,
-            });
+            observe(&mut guard, step, &scan_at(step));
         }
         let stop = gasnav_sim::Action::Stop;
         assert!(
@@ -256,6 +271,25 @@ fn evasion_decisions(c: &mut Criterion) {
         );
         group.bench_function(label, |b| {
             b.iter(|| black_box(guard.evade(black_box(stop), &[stop], &robot)));
+        });
+        if plan_steps > 0 {
+            scan_update.push((label, guard));
+        }
+    }
+    group.finish();
+    // The scan pass (the memory's motion tests, and the objects) per scan, over a cycle of
+    // eight scans in which the box closes in for 0.5 s steps and then starts over: the memory
+    // loses the box at each restart, and tracks it again two scans later.
+    let mut group = c.benchmark_group("mover_scan_update");
+    let cycle: Vec<Vec<Point3<f32>>> = (0..8).map(scan_at).collect();
+    for (label, mut guard) in scan_update {
+        let mut step = 100_u32;
+        group.bench_function(label, |b| {
+            b.iter(|| {
+                step += 1;
+                let scan = &cycle[(step % 8) as usize];
+                observe(&mut guard, step, scan);
+            });
         });
     }
     group.finish();

@@ -60,7 +60,8 @@ pub use sac_policy::SacPolicy;
 pub use scan_memory::{
     MAX_EVADE_PLAN_STEPS, MOVER_CLUSTER_M, MOVER_CLUSTER_POINTS, MOVER_CLUSTER_SPEED_M_S,
     MOVER_MIN_SPEED_M_S, MOVER_TRACK_GATE_M, Mover, OCCLUSION_MARGIN_M, PREDICTION_SPACING_M,
-    SHIELD_EVADE_HORIZON_S, SHIELD_EVADE_PLAN_STEPS, SHIELD_LOOKAHEAD_S, ShieldConfig,
+    SHIELD_EVADE_HORIZON_S, SHIELD_EVADE_PLAN_STEPS, SHIELD_LOOKAHEAD_S, SHIELD_MOVER_EXTENT_M,
+    ShieldConfig,
 };
 pub use seeds::{evaluation_seed, is_evaluation_seed, training_seed};
 pub use shield::{

@@ -50,6 +50,11 @@
 //! otherwise stay where the mover was). Only points below the LiDAR can hide there, and those are
 //! never motion candidates.
 //!
+//! **Objects.** With [`ShieldConfig::mover_extent_m`] and [`ShieldConfig::mover_fit_velocity`]
+//! (the default since session 35) the movers that pass the five tests are grouped into objects,
+//! each grown over the scan's points connected to it and given one velocity fitted to its whole
+//! outline (`mover_objects.rs`).
+//!
 //! The guard treats predicted and remembered points as obstacle points. `ShieldConfig` also holds
 //! the shield's second-pass margin (`fallback_margin_m`). Not part of the paper
 //! (docs/decisions.md has the measurements).
@@ -95,14 +100,23 @@ pub const MOVER_CLUSTER_SPEED_M_S: f64 = 0.05;
 /// (docs/decisions.md, session 22).
 pub const MOVER_TRACK_GATE_M: f64 = 0.05;
 
-/// [`ShieldConfig::mover_min_speed_m_s`]'s default, m/s: 1.5 times the 2 cm still tolerance
-/// per half-second scan. The false movers left after the other tests move barely beyond that
-/// tolerance (0.04–0.06 m/s); the robot (0.165 m/s) outruns a slower box, and S_d's drive at
-/// 0.05–0.15 m/s (docs/decisions.md, session 22). It hides S_d's slowest movers: within 0.6 m
-/// of the robot, those under 0.075 m/s are among the movers at 58 % of the decisions, the
-/// others at 93–94 % (94 % at 0.045 m/s). 0.045 m/s lifted Raw Data's shielded S_d on held-out
-/// episodes but not ours', so it stays an option (docs/decisions.md, session 34).
-pub const MOVER_MIN_SPEED_M_S: f64 = 0.06;
+/// [`ShieldConfig::mover_min_speed_m_s`]'s default, m/s: since session 35, 0.045 (2.25 cm per
+/// half-second scan, just above the 2 cm still tolerance), together with the mover objects
+/// ([`SHIELD_MOVER_EXTENT_M`], [`ShieldConfig::mover_fit_velocity`]). From session 22 to 34 it
+/// was 0.06, 1.5 times that tolerance per scan: the false movers left after the other tests
+/// move barely beyond it (0.04–0.06 m/s), and the robot (0.165 m/s) outruns a slower box.
+/// But it hid S_d's slowest movers (0.05–0.15 m/s): within 0.6 m of the robot, those under
+/// 0.075 m/s were among the movers at 58 % of the decisions, the others at 93–94 % (94 % at
+/// 0.045). Alone, 0.045 lifted Raw Data's shielded S_d on held-out episodes but not ours
+/// (session 34); with the objects it lifts both (docs/decisions.md, session 35). It doubles
+/// the still rows' false movers (S_c: decisions with one 6 → 12 %), which change almost no
+/// outcome there.
+pub const MOVER_MIN_SPEED_M_S: f64 = 0.045;
+
+/// [`ShieldConfig::mover_extent_m`]'s default since session 35, m: a 0.2 m box's diagonal
+/// (0.28 m) from its far corner's nearest mover is rarely needed, and 0.35 m changed no dev
+/// episode (docs/decisions.md).
+pub const SHIELD_MOVER_EXTENT_M: f64 = 0.25;
 
 /// Bearing bins of the previous scan's depth profile ([`OCCLUSION_MARGIN_M`]): 1 deg each.
 const OCCLUSION_BINS: usize = 360;
@@ -199,16 +213,18 @@ pub struct ShieldConfig {
     /// Slowest a moved point counts as a mover for the evasion, m/s (the *fast enough* test of
     /// the module docs): below it a point's motion may be the LiDAR resampling a still face,
     /// and a slow mover's face is not evaded. [`MOVER_MIN_SPEED_M_S`] in the default (a
-    /// constant in sessions 22–33).
+    /// constant in sessions 22–33; 0.06 m/s until session 34, 0.045 since session 35).
     pub mover_min_speed_m_s: f64,
     /// How far the shield grows each mover object's outline over the scan's points connected
-    /// to it, m (0 = the movers' own points only, as before session 35): the faces of a moving
-    /// box that slide along themselves look still, and the motion tests drop a face's ends
-    /// (`mover_objects.rs`).
+    /// to it, m (0 = the movers' own points only, as before session 35;
+    /// [`SHIELD_MOVER_EXTENT_M`] in the default): the faces of a moving box that slide along
+    /// themselves look still, and the motion tests drop a face's ends (`mover_objects.rs`).
     pub mover_extent_m: f64,
     /// Give each mover object one velocity, fitted to its whole outline against the previous
-    /// scan, instead of each point its face's normal velocity (`mover_objects.rs`; off before
-    /// session 35).
+    /// scan, instead of each point its face's normal velocity (`mover_objects.rs`; on in the
+    /// default since session 35). Without the outline it makes the evasion worse: a face
+    /// sliding sideways is then predicted to slide past while the box's unseen leading face
+    /// strikes (docs/decisions.md, sessions 34 and 35).
     pub mover_fit_velocity: bool,
 }
 
@@ -316,8 +332,9 @@ impl Default for ShieldConfig {
     /// A quarter second ahead (half a control period; 0.5 s until session 15, which cost S_d
     /// successes on held-out episodes, docs/decisions.md), still within 2 cm, obstacles up to
     /// 0.3 m/s (S_d's movers drive at 0.05–0.15 m/s); blind-spot points remembered for 10 s;
-    /// movers evaded 4 s ahead by a plan of 6 steps (backing away allowed) that keeps farthest
-    /// from their predicted paths; a parked robot's planned escape followed out of the pocket,
+    /// movers from 0.045 m/s, grown into objects with one fitted velocity each, evaded 4 s
+    /// ahead by a plan of 6 steps (backing away allowed) that keeps farthest from their
+    /// predicted paths; a parked robot's planned escape followed out of the pocket,
     /// backing away where nothing else leads out.
     fn default() -> Self {
         Self {
@@ -329,6 +346,8 @@ impl Default for ShieldConfig {
             escape_reverse: true,
             escape_follow: true,
             evade_plan_steps: SHIELD_EVADE_PLAN_STEPS,
+            mover_extent_m: SHIELD_MOVER_EXTENT_M,
+            mover_fit_velocity: true,
             ..Self::STILL_SCAN
         }
     }
@@ -1504,6 +1523,10 @@ mod tests {
             },
             ShieldConfig {
                 mover_min_speed_m_s: f64::NAN,
+                ..ShieldConfig::default()
+            },
+            ShieldConfig {
+                mover_extent_m: -0.1,
                 ..ShieldConfig::default()
             },
         ] {
