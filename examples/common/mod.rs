@@ -392,6 +392,11 @@ pub(crate) struct ShieldArgs {
     /// face's normal velocity (the shield before session 35).
     #[arg(long)]
     no_shield_mover_fit_velocity: bool,
+    /// Slowest a moving obstacle's fitted velocity may be for the safety shield to evade it,
+    /// m/s (default 0: any; a still face resampled as the robot drives past fits to where it
+    /// was).
+    #[arg(long)]
+    shield_mover_object_min_speed_m_s: Option<f64>,
     /// Do not let a parked robot's planned escape back away (an action outside the paper's
     /// four, searched only where they have no plan; the shield before session 32).
     #[arg(long)]
@@ -432,6 +437,9 @@ impl ShieldArgs {
             .unwrap_or(shield.mover_min_speed_m_s);
         shield.mover_extent_m = self.shield_mover_extent_m.unwrap_or(shield.mover_extent_m);
         shield.mover_fit_velocity &= !self.no_shield_mover_fit_velocity;
+        shield.mover_object_min_speed_m_s = self
+            .shield_mover_object_min_speed_m_s
+            .unwrap_or(shield.mover_object_min_speed_m_s);
         shield.escape_reverse &= !self.no_shield_escape_reverse;
         shield.escape_follow &= !self.no_shield_escape_follow;
         config.vfh.step_fallback &= !self.no_step_fallback;

@@ -20,11 +20,16 @@
 //!   faces at an angle fix both components, where each face's points fix only its normal one.
 //!   A fit that fails (too few matches, or faster than `max_speed_m_s`) keeps the movers' own
 //!   velocities.
+//! - **Object speed** ([`ShieldConfig::mover_object_min_speed_m_s`], off by default). An object
+//!   fitted slower than it is dropped: a still face that the LiDAR resamples as the robot drives
+//!   past looks moved point by point, but its whole outline fits to where it was. It halves the
+//!   still rows' false movers without changing their outcomes (session 35).
 //!
 //! Not part of the paper.
 //!
 //! [`ShieldConfig::mover_extent_m`]: crate::ShieldConfig::mover_extent_m
 //! [`ShieldConfig::mover_fit_velocity`]: crate::ShieldConfig::mover_fit_velocity
+//! [`ShieldConfig::mover_object_min_speed_m_s`]: crate::ShieldConfig::mover_object_min_speed_m_s
 
 use crate::scan_memory::{MOVER_CLUSTER_M, Mover};
 use crate::shield::PointGrid;
@@ -72,6 +77,8 @@ pub(crate) struct ObjectSettings {
     pub(crate) dt_s: f64,
     /// Fastest translation a fit may find, m/s.
     pub(crate) max_speed_m_s: f64,
+    /// [`ShieldConfig::mover_object_min_speed_m_s`](crate::ShieldConfig::mover_object_min_speed_m_s).
+    pub(crate) object_min_speed_m_s: f64,
 }
 
 /// Replaces `movers` (current frame) by their objects' outlines and velocities (see the module
@@ -140,6 +147,20 @@ pub(crate) fn objectify(
         if let Some(Some(fitted)) = velocity.get(*l) {
             *v = *fitted;
         }
+    }
+    if settings.object_min_speed_m_s > 0.0 {
+        // An object fitted slower than that is no mover: its points and its outline go.
+        let slow = |l: &usize| {
+            velocity
+                .get(*l)
+                .copied()
+                .flatten()
+                .is_some_and(|v| v.norm() < settings.object_min_speed_m_s)
+        };
+        let mut kept = label.iter().map(|l| !slow(l));
+        movers.retain(|_| kept.next().unwrap_or(true));
+        label.retain(|l| !slow(l));
+        outline.retain(|(_, l)| !slow(l));
     }
     // A grown point moves with its object, or else with its nearest mover of that object.
     let grown: Vec<Mover> = outline
@@ -338,6 +359,7 @@ mod tests {
             fit_velocity,
             dt_s: 0.5,
             max_speed_m_s: 0.3,
+            object_min_speed_m_s: 0.0,
         }
     }
 
@@ -404,6 +426,58 @@ mod tests {
             &mut scratch,
         );
         assert_eq!(unchanged, face_y);
+    }
+
+    #[test]
+    fn an_object_fitted_slower_than_the_object_minimum_is_no_mover() {
+        // A still L-shape whose points look moved (the LiDAR resampled them): the whole
+        // outline fits to where it was, so with an object minimum it is dropped; a real mover
+        // at 0.1 m/s is kept.
+        let still = l_shape(Point2::new(0.5, 0.1));
+        let false_movers: Vec<Mover> = still
+            .iter()
+            .take(10)
+            .map(|p| (*p, Vector2::new(0.05, 0.0)))
+            .collect();
+        let with_minimum = ObjectSettings {
+            object_min_speed_m_s: 0.045,
+            ..settings(0.25, true)
+        };
+        let mut scratch = ObjectScratch::default();
+        let mut kept = false_movers.clone();
+        objectify(
+            &mut kept,
+            &still,
+            &grid(&still),
+            &settings(0.25, true),
+            &mut scratch,
+        );
+        assert_eq!(kept.len(), still.len());
+        assert!(kept.iter().all(|(_, v)| v.norm() < 1e-3));
+        let mut dropped = false_movers;
+        objectify(
+            &mut dropped,
+            &still,
+            &grid(&still),
+            &with_minimum,
+            &mut scratch,
+        );
+        assert!(dropped.is_empty(), "{dropped:?}");
+        let before = l_shape(Point2::new(0.5, 0.1));
+        let now = l_shape(Point2::new(0.55, 0.1));
+        let mut moving: Vec<Mover> = now
+            .iter()
+            .skip(21)
+            .map(|p| (*p, Vector2::new(0.1, 0.0)))
+            .collect();
+        objectify(
+            &mut moving,
+            &now,
+            &grid(&before),
+            &with_minimum,
+            &mut scratch,
+        );
+        assert_eq!(moving.len(), now.len());
     }
 
     #[test]

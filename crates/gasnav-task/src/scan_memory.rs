@@ -226,6 +226,11 @@ pub struct ShieldConfig {
     /// sliding sideways is then predicted to slide past while the box's unseen leading face
     /// strikes (docs/decisions.md, sessions 34 and 35).
     pub mover_fit_velocity: bool,
+    /// Slowest a mover object's fitted velocity may be, m/s (0 = any; needs
+    /// `mover_fit_velocity`): a still face that the LiDAR resamples as the robot drives past
+    /// moves its points by a fraction of their spacing, but its whole outline fits to where it
+    /// was (`mover_objects.rs`; session 35, off by default).
+    pub mover_object_min_speed_m_s: f64,
 }
 
 impl ShieldConfig {
@@ -244,6 +249,7 @@ impl ShieldConfig {
         mover_min_speed_m_s: MOVER_MIN_SPEED_M_S,
         mover_extent_m: 0.0,
         mover_fit_velocity: false,
+        mover_object_min_speed_m_s: 0.0,
     };
 
     /// `true` when moved points are extrapolated.
@@ -278,6 +284,10 @@ impl ShieldConfig {
             ("shield.evade_horizon_s", self.evade_horizon_s),
             ("shield.mover_min_speed_m_s", self.mover_min_speed_m_s),
             ("shield.mover_extent_m", self.mover_extent_m),
+            (
+                "shield.mover_object_min_speed_m_s",
+                self.mover_object_min_speed_m_s,
+            ),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(TaskError::InvalidConfig {
@@ -572,6 +582,7 @@ impl ScanMemory {
                     fit_velocity: config.mover_fit_velocity,
                     dt_s,
                     max_speed_m_s: config.max_speed_m_s,
+                    object_min_speed_m_s: config.mover_object_min_speed_m_s,
                 };
                 objectify(
                     &mut self.movers,
@@ -1527,6 +1538,10 @@ mod tests {
             },
             ShieldConfig {
                 mover_extent_m: -0.1,
+                ..ShieldConfig::default()
+            },
+            ShieldConfig {
+                mover_object_min_speed_m_s: f64::NAN,
                 ..ShieldConfig::default()
             },
         ] {
