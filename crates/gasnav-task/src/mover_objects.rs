@@ -185,10 +185,111 @@ pub(crate) fn objectify(
     movers.extend(grown);
 }
 
+/// Most cells per side of [`Buckets`] (points beyond share the edge cells).
+const MAX_BUCKET_CELLS: i64 = 512;
+
+/// Indices of points bucketed by square cells of one size over the points' bounding box (a
+/// counting sort), for the neighbours within that size of a point: the 3 x 3 cells around it.
+/// Each cell keeps its indices in the order they were added.
+#[derive(Debug, Clone, Default)]
+struct Buckets {
+    size_m: f64,
+    /// The first cell's column and row, and how many columns and rows there are.
+    origin: (i64, i64),
+    dims: (i64, i64),
+    /// `starts[c]..starts[c + 1]` index `indices` of cell `c` (row-major).
+    starts: Vec<usize>,
+    indices: Vec<usize>,
+}
+
+impl Buckets {
+    fn new(size_m: f64, points: impl Iterator<Item = (usize, Point2<f64>)>) -> Self {
+        // Saturating casts: a far point lands in an edge cell, which only costs lookups.
+        let raw = |p: &Point2<f64>| ((p.x / size_m).floor() as i64, (p.y / size_m).floor() as i64);
+        let cells: Vec<(usize, (i64, i64))> = points.map(|(i, p)| (i, raw(&p))).collect();
+        let (Some(x0), Some(y0)) = (
+            cells.iter().map(|(_, (x, _))| *x).min(),
+            cells.iter().map(|(_, (_, y))| *y).min(),
+        ) else {
+            return Self::default();
+        };
+        let span = |max: Option<i64>, min: i64| {
+            max.map_or(1, |m| m.saturating_sub(min).saturating_add(1))
+                .clamp(1, MAX_BUCKET_CELLS)
+        };
+        let dims = (
+            span(cells.iter().map(|(_, (x, _))| *x).max(), x0),
+            span(cells.iter().map(|(_, (_, y))| *y).max(), y0),
+        );
+        let mut buckets = Self {
+            size_m,
+            origin: (x0, y0),
+            dims,
+            starts: vec![0; (dims.0 * dims.1) as usize + 1],
+            indices: vec![0; cells.len()],
+        };
+        let slots: Vec<usize> = cells.iter().map(|(_, c)| buckets.slot(*c)).collect();
+        for &slot in &slots {
+            if let Some(n) = buckets.starts.get_mut(slot + 1) {
+                *n += 1;
+            }
+        }
+        let mut total = 0;
+        for start in &mut buckets.starts {
+            total += *start;
+            *start = total;
+        }
+        let mut cursor = buckets.starts.clone();
+        for ((i, _), slot) in cells.iter().zip(slots) {
+            if let Some(at) = cursor.get_mut(slot) {
+                if let Some(to) = buckets.indices.get_mut(*at) {
+                    *to = *i;
+                }
+                *at += 1;
+            }
+        }
+        buckets
+    }
+
+    /// The slot of cell `(x, y)`, clamped to the grid.
+    fn slot(&self, (x, y): (i64, i64)) -> usize {
+        let cx = x.saturating_sub(self.origin.0).clamp(0, self.dims.0 - 1);
+        let cy = y.saturating_sub(self.origin.1).clamp(0, self.dims.1 - 1);
+        (cy * self.dims.0 + cx) as usize
+    }
+
+    /// The indices in the cells around `p`: every point within `size_m` of it, and others.
+    fn around(&self, p: &Point2<f64>) -> impl Iterator<Item = usize> + '_ {
+        let c = (
+            (p.x / self.size_m).floor() as i64,
+            (p.y / self.size_m).floor() as i64,
+        );
+        let empty = self.indices.is_empty();
+        // Clamped cells can repeat near the grid's edge: each is visited once.
+        let mut seen = [usize::MAX; 9];
+        let mut n = 0;
+        for dy in -1..=1 {
+            for dx in -1..=1 {
+                let slot = self.slot((c.0.saturating_add(dx), c.1.saturating_add(dy)));
+                if !empty && !seen[..n].contains(&slot) {
+                    seen[n] = slot;
+                    n += 1;
+                }
+            }
+        }
+        seen.into_iter().take(n).flat_map(move |slot| {
+            let from = self.starts.get(slot).copied().unwrap_or(0);
+            let to = self.starts.get(slot + 1).copied().unwrap_or(from);
+            self.indices.get(from..to).unwrap_or(&[]).iter().copied()
+        })
+    }
+}
+
 /// Labels `movers` by single linkage at [`MOVER_CLUSTER_M`] (`scratch.label`, in order of
 /// first appearance) and returns how many objects there are.
 fn group(movers: &[Mover], scratch: &mut ObjectScratch) -> usize {
     let link2 = MOVER_CLUSTER_M * MOVER_CLUSTER_M;
+    let buckets = Buckets::new(MOVER_CLUSTER_M, movers.iter().map(|(p, _)| *p).enumerate());
     let (label, stack) = (&mut scratch.label, &mut scratch.stack);
     label.clear();
     label.resize(movers.len(), usize::MAX);
@@ -206,8 +307,8 @@ fn group(movers: &[Mover], scratch: &mut ObjectScratch) -> usize {
             let Some(&(p, _)) = movers.get(i) else {
                 continue;
             };
-            for (j, (q, _)) in movers.iter().enumerate() {
-                if let Some(l) = label.get_mut(j)
+            for j in buckets.around(&p) {
+                if let (Some(l), Some((q, _))) = (label.get_mut(j), movers.get(j))
                     && *l == usize::MAX
                     && (p - q).norm_squared() <= link2
                 {
@@ -235,28 +336,38 @@ fn grow(
 ) {
     let (link2, extent2) = (OUTLINE_LINK_M * OUTLINE_LINK_M, extent_m * extent_m);
     let on_mover2 = 1e-12;
+    let mover_points = || movers.iter().map(|(p, _)| *p).enumerate();
+    let by_extent = Buckets::new(extent_m, mover_points());
+    let by_link = Buckets::new(OUTLINE_LINK_M, mover_points());
+    // The first mover (of `object`, or any) within `r2` of `c`.
+    let mover_near = |buckets: &Buckets, c: &Point2<f64>, r2: f64, object: Option<usize>| {
+        buckets.around(c).find(|&j| {
+            movers
+                .get(j)
+                .is_some_and(|(p, _)| (p - c).norm_squared() <= r2)
+                && label.get(j).is_some_and(|l| object.is_none_or(|o| o == *l))
+        })
+    };
     taken.clear();
     taken.resize(candidates.len(), None);
     // Only candidates within the extent of some mover can be grown into.
-    let within = |c: &Point2<f64>, object: Option<usize>| {
-        movers
+    let reachable = Buckets::new(
+        OUTLINE_LINK_M,
+        candidates
             .iter()
-            .zip(label)
-            .any(|((p, _), l)| object.is_none_or(|o| o == *l) && (p - c).norm_squared() <= extent2)
-    };
-    let reachable: Vec<usize> = (0..candidates.len())
-        .filter(|&i| candidates.get(i).is_some_and(|c| within(c, None)))
-        .collect();
+            .copied()
+            .enumerate()
+            .filter(|(_, c)| mover_near(&by_extent, c, extent2, None).is_some()),
+    );
     stack.clear();
     // The movers seed the growth: every reachable candidate within a link of one.
-    for &i in &reachable {
-        let Some(c) = candidates.get(i) else { continue };
-        let first = movers
-            .iter()
-            .zip(label)
-            .find(|((p, _), _)| (p - c).norm_squared() <= link2)
-            .map(|(_, &l)| l);
-        if let (Some(l), Some(t)) = (first, taken.get_mut(i)) {
+    for (i, c) in candidates.iter().enumerate() {
+        let Some(j) = mover_near(&by_link, c, link2, None)
+            .filter(|_| mover_near(&by_extent, c, extent2, None).is_some())
+        else {
+            continue;
+        };
+        if let (Some(&l), Some(t)) = (label.get(j), taken.get_mut(i)) {
             *t = Some(l);
             stack.push(i);
         }
@@ -265,13 +376,13 @@ fn grow(
         let (Some(&c), Some(&Some(l))) = (candidates.get(i), taken.get(i)) else {
             continue;
         };
-        for &j in &reachable {
+        for j in reachable.around(&c) {
             let Some(&d) = candidates.get(j) else {
                 continue;
             };
             if taken.get(j).is_some_and(Option::is_none)
                 && (c - d).norm_squared() <= link2
-                && within(&d, Some(l))
+                && mover_near(&by_extent, &d, extent2, Some(l)).is_some()
             {
                 if let Some(t) = taken.get_mut(j) {
                     *t = Some(l);
@@ -282,9 +393,7 @@ fn grow(
     }
     for (c, t) in candidates.iter().zip(taken.iter()) {
         if let Some(l) = *t
-            && !movers
-                .iter()
-                .any(|(p, _)| (p - c).norm_squared() <= on_mover2)
+            && mover_near(&by_link, c, on_mover2, None).is_none()
         {
             outline.push((*c, l));
         }
