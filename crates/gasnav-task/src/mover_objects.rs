@@ -64,6 +64,13 @@ pub(crate) struct ObjectScratch {
     taken: Vec<Option<usize>>,
     velocity: Vec<Option<Vector2<f64>>>,
     fit_points: Vec<Point2<f64>>,
+    grown: Vec<Mover>,
+    /// The movers by [`MOVER_CLUSTER_M`] cells (grouping), by [`OUTLINE_LINK_M`] cells and by
+    /// extent cells, and the candidates the outline can reach by [`OUTLINE_LINK_M`] cells.
+    by_cluster: Buckets,
+    by_link: Buckets,
+    by_extent: Buckets,
+    reachable: Buckets,
 }
 
 /// What [`objectify`] does.
@@ -95,26 +102,18 @@ pub(crate) fn objectify(
         return;
     }
     let objects = group(movers, scratch);
+    scratch.outline.clear();
+    if settings.extent_m > 0.0 {
+        grow(movers, candidates, settings.extent_m, scratch);
+    }
     let ObjectScratch {
         label,
-        stack,
         outline,
-        taken,
         velocity,
         fit_points,
+        grown,
+        ..
     } = scratch;
-    outline.clear();
-    if settings.extent_m > 0.0 {
-        grow(
-            movers,
-            label,
-            candidates,
-            settings.extent_m,
-            stack,
-            taken,
-            outline,
-        );
-    }
     velocity.clear();
     velocity.resize(objects, None);
     if settings.fit_velocity {
@@ -163,26 +162,24 @@ pub(crate) fn objectify(
         outline.retain(|(_, l)| !slow(l));
     }
     // A grown point moves with its object, or else with its nearest mover of that object.
-    let grown: Vec<Mover> = outline
-        .iter()
-        .filter_map(|&(p, l)| {
-            let own = velocity.get(l).copied().flatten();
-            own.or_else(|| {
-                movers
-                    .iter()
-                    .zip(label.iter())
-                    .filter(|(_, ml)| **ml == l)
-                    .min_by(|(a, _), (b, _)| {
-                        (a.0 - p)
-                            .norm_squared()
-                            .total_cmp(&(b.0 - p).norm_squared())
-                    })
-                    .map(|((_, v), _)| *v)
-            })
-            .map(|v| (p, v))
+    grown.clear();
+    grown.extend(outline.iter().filter_map(|&(p, l)| {
+        let own = velocity.get(l).copied().flatten();
+        own.or_else(|| {
+            movers
+                .iter()
+                .zip(label.iter())
+                .filter(|(_, ml)| **ml == l)
+                .min_by(|(a, _), (b, _)| {
+                    (a.0 - p)
+                        .norm_squared()
+                        .total_cmp(&(b.0 - p).norm_squared())
+                })
+                .map(|((_, v), _)| *v)
         })
-        .collect();
-    movers.extend(grown);
+        .map(|v| (p, v))
+    }));
+    movers.extend_from_slice(grown);
 }
 
 /// Most cells per side of [`Buckets`] (points beyond share the edge cells).
@@ -200,55 +197,66 @@ struct Buckets {
     /// `starts[c]..starts[c + 1]` index `indices` of cell `c` (row-major).
     starts: Vec<usize>,
     indices: Vec<usize>,
+    /// Scratch of [`Buckets::build`]: each point's index and cell, and the placing cursors.
+    cells: Vec<(usize, (i64, i64))>,
+    cursor: Vec<usize>,
 }
 
 impl Buckets {
-    fn new(size_m: f64, points: impl Iterator<Item = (usize, Point2<f64>)>) -> Self {
+    /// Buckets `points` (index, position) by cells of `size_m`, reusing the storage.
+    fn build(&mut self, size_m: f64, points: impl Iterator<Item = (usize, Point2<f64>)>) {
         // Saturating casts: a far point lands in an edge cell, which only costs lookups.
         let raw = |p: &Point2<f64>| ((p.x / size_m).floor() as i64, (p.y / size_m).floor() as i64);
-        let cells: Vec<(usize, (i64, i64))> = points.map(|(i, p)| (i, raw(&p))).collect();
+        let mut cells = std::mem::take(&mut self.cells);
+        cells.clear();
+        cells.extend(points.map(|(i, p)| (i, raw(&p))));
+        self.size_m = size_m;
+        self.starts.clear();
+        self.indices.clear();
         let (Some(x0), Some(y0)) = (
             cells.iter().map(|(_, (x, _))| *x).min(),
             cells.iter().map(|(_, (_, y))| *y).min(),
         ) else {
-            return Self::default();
+            self.origin = (0, 0);
+            self.dims = (0, 0);
+            self.cells = cells;
+            return;
         };
         let span = |max: Option<i64>, min: i64| {
             max.map_or(1, |m| m.saturating_sub(min).saturating_add(1))
                 .clamp(1, MAX_BUCKET_CELLS)
         };
-        let dims = (
+        self.origin = (x0, y0);
+        self.dims = (
             span(cells.iter().map(|(_, (x, _))| *x).max(), x0),
             span(cells.iter().map(|(_, (_, y))| *y).max(), y0),
         );
-        let mut buckets = Self {
-            size_m,
-            origin: (x0, y0),
-            dims,
-            starts: vec![0; (dims.0 * dims.1) as usize + 1],
-            indices: vec![0; cells.len()],
-        };
-        let slots: Vec<usize> = cells.iter().map(|(_, c)| buckets.slot(*c)).collect();
-        for &slot in &slots {
-            if let Some(n) = buckets.starts.get_mut(slot + 1) {
+        self.starts
+            .resize((self.dims.0 * self.dims.1) as usize + 1, 0);
+        self.indices.resize(cells.len(), 0);
+        for &(_, c) in &cells {
+            let slot = self.slot(c);
+            if let Some(n) = self.starts.get_mut(slot + 1) {
                 *n += 1;
             }
         }
         let mut total = 0;
-        for start in &mut buckets.starts {
+        for start in &mut self.starts {
             total += *start;
             *start = total;
         }
-        let mut cursor = buckets.starts.clone();
-        for ((i, _), slot) in cells.iter().zip(slots) {
-            if let Some(at) = cursor.get_mut(slot) {
-                if let Some(to) = buckets.indices.get_mut(*at) {
-                    *to = *i;
+        self.cursor.clear();
+        self.cursor.extend_from_slice(&self.starts);
+        for &(i, c) in &cells {
+            let slot = self.slot(c);
+            if let Some(at) = self.cursor.get_mut(slot) {
+                if let Some(to) = self.indices.get_mut(*at) {
+                    *to = i;
                 }
                 *at += 1;
             }
         }
-        buckets
+        self.cells = cells;
     }
 
     /// The slot of cell `(x, y)`, clamped to the grid.
@@ -289,8 +297,9 @@ impl Buckets {
 /// first appearance) and returns how many objects there are.
 fn group(movers: &[Mover], scratch: &mut ObjectScratch) -> usize {
     let link2 = MOVER_CLUSTER_M * MOVER_CLUSTER_M;
-    let buckets = Buckets::new(MOVER_CLUSTER_M, movers.iter().map(|(p, _)| *p).enumerate());
-    let (label, stack) = (&mut scratch.label, &mut scratch.stack);
+    let buckets = &mut scratch.by_cluster;
+    buckets.build(MOVER_CLUSTER_M, movers.iter().map(|(p, _)| *p).enumerate());
+    let (buckets, label, stack) = (&*buckets, &mut scratch.label, &mut scratch.stack);
     label.clear();
     label.resize(movers.len(), usize::MAX);
     let mut objects = 0;
@@ -325,20 +334,23 @@ fn group(movers: &[Mover], scratch: &mut ObjectScratch) -> usize {
 /// Appends to `outline` the `candidates` that connect to a mover through candidates at most
 /// [`OUTLINE_LINK_M`] apart and lie within `extent_m` of a mover of the object they grow into
 /// (each with that object; a candidate on a mover is not appended).
-fn grow(
-    movers: &[Mover],
-    label: &[usize],
-    candidates: &[Point2<f64>],
-    extent_m: f64,
-    stack: &mut Vec<usize>,
-    taken: &mut Vec<Option<usize>>,
-    outline: &mut Vec<(Point2<f64>, usize)>,
-) {
+fn grow(movers: &[Mover], candidates: &[Point2<f64>], extent_m: f64, scratch: &mut ObjectScratch) {
+    let ObjectScratch {
+        label,
+        stack,
+        outline,
+        taken,
+        by_link,
+        by_extent,
+        reachable,
+        ..
+    } = scratch;
     let (link2, extent2) = (OUTLINE_LINK_M * OUTLINE_LINK_M, extent_m * extent_m);
     let on_mover2 = 1e-12;
     let mover_points = || movers.iter().map(|(p, _)| *p).enumerate();
-    let by_extent = Buckets::new(extent_m, mover_points());
-    let by_link = Buckets::new(OUTLINE_LINK_M, mover_points());
+    by_extent.build(extent_m, mover_points());
+    by_link.build(OUTLINE_LINK_M, mover_points());
+    let (label, by_extent, by_link) = (&*label, &*by_extent, &*by_link);
     // The first mover (of `object`, or any) within `r2` of `c`.
     let mover_near = |buckets: &Buckets, c: &Point2<f64>, r2: f64, object: Option<usize>| {
         buckets.around(c).find(|&j| {
@@ -351,19 +363,19 @@ fn grow(
     taken.clear();
     taken.resize(candidates.len(), None);
     // Only candidates within the extent of some mover can be grown into.
-    let reachable = Buckets::new(
+    reachable.build(
         OUTLINE_LINK_M,
         candidates
             .iter()
             .copied()
             .enumerate()
-            .filter(|(_, c)| mover_near(&by_extent, c, extent2, None).is_some()),
+            .filter(|(_, c)| mover_near(by_extent, c, extent2, None).is_some()),
     );
     stack.clear();
     // The movers seed the growth: every reachable candidate within a link of one.
     for (i, c) in candidates.iter().enumerate() {
-        let Some(j) = mover_near(&by_link, c, link2, None)
-            .filter(|_| mover_near(&by_extent, c, extent2, None).is_some())
+        let Some(j) = mover_near(by_link, c, link2, None)
+            .filter(|_| mover_near(by_extent, c, extent2, None).is_some())
         else {
             continue;
         };
@@ -382,7 +394,7 @@ fn grow(
             };
             if taken.get(j).is_some_and(Option::is_none)
                 && (c - d).norm_squared() <= link2
-                && mover_near(&by_extent, &d, extent2, Some(l)).is_some()
+                && mover_near(by_extent, &d, extent2, Some(l)).is_some()
             {
                 if let Some(t) = taken.get_mut(j) {
                     *t = Some(l);
@@ -393,7 +405,7 @@ fn grow(
     }
     for (c, t) in candidates.iter().zip(taken.iter()) {
         if let Some(l) = *t
-            && mover_near(&by_link, c, on_mover2, None).is_none()
+            && mover_near(by_link, c, on_mover2, None).is_none()
         {
             outline.push((*c, l));
         }
