@@ -62,6 +62,8 @@ struct Args {
     /// The safety shield's settings (`+shield`; not in the paper).
     #[command(flatten)]
     shield: common::ShieldArgs,
+    #[command(flatten)]
+    guide: common::GuideArgs,
     /// A TOML file holding one gas field (`gasnav_task::PlumeModelConfig`, the `[plume]` table of
     /// a task.toml, e.g. `model = "grid"` with `[solver]` `wind_mps = [0.1, 0.0]`) used in every
     /// preset instead of the paper's Gaussian (Table III only; not in the paper).
@@ -210,6 +212,7 @@ fn main() -> Result<()> {
             config.sensor_noise.relative_std = r;
         }
         args.shield.apply(&mut config);
+        args.guide.apply(&mut config);
         let mut row = Vec::new();
         for method in &methods {
             bar.set_message(format!("{} {method}", preset.name));

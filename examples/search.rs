@@ -56,6 +56,8 @@ struct Args {
     /// The safety shield's settings (`+shield`; not in the paper).
     #[command(flatten)]
     shield: common::ShieldArgs,
+    #[command(flatten)]
+    guide: common::GuideArgs,
     /// Sample the trained policy's actions from its distribution (seeded per episode) instead
     /// of taking the likeliest (`sac`, `raw`; the tables in docs/results.md say which they use).
     #[arg(long)]
@@ -96,6 +98,7 @@ fn main() -> Result<()> {
         config.lidar.columns = c;
     }
     args.shield.apply(&mut config);
+    args.guide.apply(&mut config);
     let (method, checkpoint) = match common::base_method(&args.method) {
         // The shipped policy (or the one `--checkpoint` names) behind the safety shield: the
         // shield ends the policy's collisions and raises its success rate in every Table III

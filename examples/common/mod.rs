@@ -449,6 +449,25 @@ impl ShieldArgs {
     }
 }
 
+/// The guidance settings on the command line (`gasnav_task::TaskGuidanceConfig`; unset flags
+/// keep the task's).
+#[derive(clap::Args, Debug, Clone, Default)]
+pub(crate) struct GuideArgs {
+    /// Path guidance (not in the paper): where the straight way to the goal crosses an obstacle
+    /// the LiDAR has seen, grown by this much, m, the guidance image shows the farthest point in
+    /// sight along the shortest path round instead of the goal (default 0: off, the goal).
+    #[arg(long)]
+    path_guidance_m: Option<f64>,
+}
+
+impl GuideArgs {
+    /// Sets the given flags in `config`.
+    pub(crate) fn apply(&self, config: &mut TaskConfig) {
+        let guidance = &mut config.guidance;
+        guidance.path_inflation_m = self.path_guidance_m.unwrap_or(guidance.path_inflation_m);
+    }
+}
+
 /// Suffix of a method name that puts gasnav-task's swept-footprint safety shield
 /// ([`Shielded`]) between the policy and the robot, e.g. `sac+shield`.
 pub(crate) const SHIELD_SUFFIX: &str = "+shield";

@@ -101,6 +101,12 @@ impl PathField {
         &self.grid
     }
 
+    /// The grid the field was computed on, given back (to reuse its storage).
+    #[must_use]
+    pub fn into_grid(self) -> OccupancyGrid {
+        self.grid
+    }
+
     /// Path length from cell (`ix`, `iy`)'s centre to the goal, m; `None` when unreachable or
     /// outside the grid.
     #[must_use]

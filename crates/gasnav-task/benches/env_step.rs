@@ -2,7 +2,8 @@
 //!
 //! `env_step/<preset>`: one `GasSearchEnv::step` (world + plume + sensors + reward + goal
 //! schedule + 16 x 1800 scan + encoding), resets excluded from the timing. The robot alternates
-//! left and right turns so episodes rarely end. `stage/*`: each stage alone on the same
+//! left and right turns so episodes rarely end; `env_step/sc-4x4-30_path_guidance` is S_c's
+//! step with path guidance (`guidance.path_inflation_m` = 0.12). `stage/*`: each stage alone on the same
 //! scene: LiDAR scan (with points, and ranges only as the environment runs it), E + K encoding
 //! (from points, from the organised ranges, and with the precomputed plan the environment
 //! uses), plume (ring + centre read + advance), GFOA proposal,
@@ -44,13 +45,20 @@ use std::time::{Duration, Instant};
 
 fn env_steps(c: &mut Criterion) {
     let mut group = c.benchmark_group("env_step");
-    for name in ["sr-4x4-30", "sr-8x8-120"] {
-        let config = preset_config(name).unwrap();
+    // Path guidance's cost: the same S_c steps with and without it.
+    for (name, label, path_m) in [
+        ("sr-4x4-30", "sr-4x4-30", 0.0),
+        ("sr-8x8-120", "sr-8x8-120", 0.0),
+        ("sc-4x4-30", "sc-4x4-30", 0.0),
+        ("sc-4x4-30", "sc-4x4-30_path_guidance", 0.12),
+    ] {
+        let mut config = preset_config(name).unwrap();
+        config.guidance.path_inflation_m = path_m;
         let mut env = GasSearchEnv::new(config).unwrap();
         let mut episode = 0;
         env.reset(evaluation_seed(0, episode)).unwrap();
         let mut k = 0usize;
-        group.bench_function(name, |b| {
+        group.bench_function(label, |b| {
             b.iter_custom(|iters| {
                 let mut total = Duration::ZERO;
                 for _ in 0..iters {

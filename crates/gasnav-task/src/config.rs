@@ -139,6 +139,12 @@ pub struct TaskGuidanceConfig {
     pub reward_goal: RewardGoal,
     /// How the reward measures progress to that goal (a training knob, like `reward_goal`).
     pub reward_distance: RewardDistance,
+    /// Path guidance (not in the paper; 0 = off, K shows the goal): where the straight way to
+    /// the goal crosses an obstacle the LiDAR has seen, grown by this much (m; the robot's
+    /// half-width plus a margin), K shows the farthest point in sight along the shortest path
+    /// round instead (gasnav-task's `path_guide.rs`; session 36). The goal schedule and the
+    /// reward keep the expert's goal.
+    pub path_inflation_m: f64,
 }
 
 /// Lower bound on GFOA's Eq. 1 step used by the task, m: above the goal tolerance L_g (0.2 m),
@@ -160,6 +166,7 @@ impl Default for TaskGuidanceConfig {
             wall_margin_m: 0.15,
             reward_goal: RewardGoal::Guidance,
             reward_distance: RewardDistance::Euclidean,
+            path_inflation_m: 0.0,
         }
     }
 }
@@ -477,6 +484,12 @@ impl TaskConfig {
             return Err(invalid(
                 "guidance.goal_reached_m",
                 "must be finite and positive",
+            ));
+        }
+        if !(g.path_inflation_m.is_finite() && g.path_inflation_m >= 0.0) {
+            return Err(invalid(
+                "guidance.path_inflation_m",
+                "must be finite and non-negative",
             ));
         }
         let half_room = 0.5 * self.scene.room_size_x_m.min(self.scene.room_size_y_m);

@@ -34,6 +34,7 @@ use crate::error::{Result, TaskError};
 use crate::info::{RingReading, StepInfo};
 use crate::low_memory::LowPointMemory;
 use crate::metrics::{EpisodeOutcome, EpisodeSummary};
+use crate::path_guide::PathGuide;
 use crate::seeds::{Component, EVALUATION_SEED_BIT, component_rng, component_seed};
 use gasnav_encode::{
     ConcentrationImageEncoder, GuidanceEncoder, OrganizedRangeEncoder, OrganizedScanGeometry,
@@ -162,6 +163,8 @@ pub struct GasSearchEnv {
     escape: Option<EscapeCheck>,
     /// Marks what dropped below the lowest beam in E (`None` when `image.low_memory_s` is 0).
     low_memory: Option<LowPointMemory>,
+    /// Path guidance's seen occupancy (`None` when `guidance.path_inflation_m` is 0).
+    path_guide: Option<PathGuide>,
     episode: Option<Episode>,
 }
 
@@ -243,6 +246,12 @@ impl GasSearchEnv {
                 (config.vfh.band_min_m, config.vfh.band_max_m),
             )
         });
+        let path_guide = (config.guidance.path_inflation_m > 0.0).then(|| {
+            PathGuide::new(
+                config.guidance.path_inflation_m,
+                (config.vfh.band_min_m, config.vfh.band_max_m),
+            )
+        });
         let n = config.sensors.count;
         Ok(Self {
             frame: vec![0.0; spec.frame_len()],
@@ -254,6 +263,7 @@ impl GasSearchEnv {
             seed_role: SeedRole::Any,
             escape,
             low_memory,
+            path_guide,
             episode: None,
             caster: FastCaster::new(),
             config,
@@ -512,7 +522,15 @@ impl GasSearchEnv {
         if mode.has_guidance_image()
             && let Some(k) = rest.next()
         {
-            self.guidance.encode(&map_from_robot, &self.info.goal, k)?;
+            self.info.guide_point = match self.path_guide.as_mut() {
+                Some(guide) => {
+                    guide.observe(&world.map_from_velodyne(), self.scan.points());
+                    guide.waypoint(&world.pose().position(), &self.info.goal)
+                }
+                None => self.info.goal,
+            };
+            self.guidance
+                .encode(&map_from_robot, &self.info.guide_point, k)?;
         }
         if mode.has_concentration_image()
             && let Some(c) = rest.next()
@@ -559,6 +577,9 @@ impl GasSearchEnv {
         let world = World::new(self.robot.clone(), scene.clone(), self.config.world.clone())?;
         let field = self.build_field(&world, &scene, seed)?;
         let room = world.room();
+        if let Some(guide) = self.path_guide.as_mut() {
+            guide.reset(room.min(), room.max());
+        }
         let margin = self.config.guidance.wall_margin_m;
         let area = SearchArea::new(
             Point2::new(room.min().x + margin, room.min().y + margin),

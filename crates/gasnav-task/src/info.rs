@@ -42,6 +42,10 @@ pub struct StepInfo {
     pub ring: Vec<RingReading>,
     /// The local goal the next action should head for, `map` frame, m.
     pub goal: Point2<f64>,
+    /// What the guidance image K shows, `map` frame, m: the goal, or with path guidance
+    /// ([`TaskGuidanceConfig::path_inflation_m`](crate::TaskGuidanceConfig::path_inflation_m))
+    /// a waypoint on the way to it.
+    pub guide_point: Point2<f64>,
     /// A new goal was proposed in this step (or at reset).
     pub goal_changed: bool,
     /// Goals proposed so far in this episode, including the one at reset.
@@ -74,6 +78,7 @@ impl StepInfo {
             concentration: 0.0,
             ring: Vec::new(),
             goal: Point2::origin(),
+            guide_point: Point2::origin(),
             goal_changed: false,
             goals_proposed: 0,
             source: Point2::origin(),
