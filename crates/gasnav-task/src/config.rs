@@ -624,5 +624,13 @@ mod tests {
         let mut c = TaskConfig::default();
         c.guidance.goal_reached_m = f64::NAN;
         assert!(c.validate().is_err());
+        for bad in [f64::NAN, -0.1, f64::INFINITY] {
+            let mut c = TaskConfig::default();
+            c.guidance.path_inflation_m = bad;
+            let err = c.validate().unwrap_err().to_string();
+            assert!(err.contains("guidance.path_inflation_m"), "{err}");
+        }
+        let c = TaskConfig::from_toml_str("[guidance]\npath_inflation_m = 0.1\n").unwrap();
+        assert_eq!(c.guidance.path_inflation_m, 0.1);
     }
 }

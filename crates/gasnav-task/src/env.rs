@@ -857,4 +857,48 @@ mod tests {
         }
         assert!(lower > 0, "no remembered low point was marked");
     }
+
+    /// Path guidance changes K alone, and only where it shows a waypoint instead of the goal;
+    /// E, the goals and the rewards stay the paper's. Driving straight through S_c puts boxes
+    /// between the robot and its goal.
+    #[test]
+    fn path_guidance_changes_only_k_and_only_where_it_shows_a_waypoint() {
+        let paper = preset_config("sc-4x4-30").unwrap();
+        let mut guided = paper.clone();
+        guided.guidance.path_inflation_m = 0.1;
+        let n = paper.image.range.rows * paper.image.range.columns;
+        let (mut a, mut b) = (
+            GasSearchEnv::new(paper).unwrap(),
+            GasSearchEnv::new(guided.clone()).unwrap(),
+        );
+        let mut replay = GasSearchEnv::new(guided).unwrap();
+        let mut waypoints = 0;
+        for seed in 0..6 {
+            a.reset(seed).unwrap();
+            b.reset(seed).unwrap();
+            replay.reset(seed).unwrap();
+            for t in 0..60 {
+                let (fa, fb) = (a.frame(), b.frame());
+                let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(&fa[..n]), bits(&fb[..n]), "seed {seed} step {t}: E");
+                assert_eq!(a.info().goal, b.info().goal, "seed {seed} step {t}");
+                assert_eq!(a.info().guide_point, a.info().goal);
+                if b.info().guide_point == b.info().goal {
+                    assert_eq!(bits(fa), bits(fb), "seed {seed} step {t}: K");
+                } else {
+                    waypoints += 1;
+                }
+                assert_eq!(bits(fb), bits(replay.frame()), "seed {seed} step {t}: replay");
+                let action = [0, 0, 0, 1, 0, 0, 0, 2][t % 8];
+                let (sa, sb) = (a.step(action).unwrap(), b.step(action).unwrap());
+                replay.step(action).unwrap();
+                assert_eq!(sa.reward.to_bits(), sb.reward.to_bits());
+                assert_eq!(sa.done(), sb.done());
+                if sa.done() {
+                    break;
+                }
+            }
+        }
+        assert!(waypoints > 0, "no waypoint was shown");
+    }
 }
