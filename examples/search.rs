@@ -14,7 +14,9 @@ use anyhow::{Context, Result};
 use clap::Parser;
 use gasnav::expert::{ExpertConfig, GfoaConfig, GradientConfig};
 use gasnav::record::{Episode, RecordConfig, RecordWriter, TrajectoryPlotStyle, plot_trajectory};
-use gasnav::task::{GasSearchEnv, TaskConfig, evaluation_seed, preset_config, run_episode};
+use gasnav::task::{
+    GasSearchEnv, SHIPPED_PATH_INFLATION_M, TaskConfig, evaluation_seed, preset_config, run_episode,
+};
 use std::path::PathBuf;
 
 #[derive(Parser, Debug)]
@@ -77,10 +79,12 @@ struct Args {
 /// help cannot fall behind the shipped policy.
 fn method_help() -> String {
     format!(
-        "Method: auto (the best shipped policy behind the safety shield: {}; Tradition if none is \
+        "Method: auto (the best shipped policy behind the safety shield, with path guidance \
+         (`--path-guidance-m {}` unless given or with --config; not in the paper): {}; Tradition if none is \
          shipped), tradition, greedy, random, sac (the policy alone, as in the paper), raw (the \
          shipped Raw Data baseline, reading raw ring concentrations); a `+shield` suffix (e.g. \
          `sac+shield`, `greedy+shield`) adds the swept-footprint safety shield (not in the paper)",
+        SHIPPED_PATH_INFLATION_M,
         common::shipped_preference_text()
     )
 }
@@ -103,8 +107,14 @@ fn main() -> Result<()> {
         // The shipped policy (or the one `--checkpoint` names) behind the safety shield: the
         // shield ends the policy's collisions and raises its success rate in every Table III
         // row (docs/results.md).
+        // With path guidance, which lifts it held-out (docs/results.md, "Session 36").
         "auto" => match args.checkpoint.clone().or_else(common::best_shipped_policy) {
-            Some(dir) => (format!("sac{}", common::SHIELD_SUFFIX), Some(dir)),
+            Some(dir) => {
+                if !args.guide.is_set() && args.config.is_none() {
+                    config.guidance.path_inflation_m = SHIPPED_PATH_INFLATION_M;
+                }
+                (format!("sac{}", common::SHIELD_SUFFIX), Some(dir))
+            }
             None => ("tradition".to_owned(), None),
         },
         "sac" => (
@@ -155,7 +165,7 @@ fn main() -> Result<()> {
         common::selection(args.sample_actions),
     )?;
     common::say!(
-        "method: {method}{}; preset: {}; guidance: {:?}{}",
+        "method: {method}{}; preset: {}; guidance: {:?}{}{}",
         match (common::base_method(&args.method), &checkpoint) {
             ("auto", Some(dir)) => format!(
                 " ({} trained policy {} behind the safety shield; `--method sac --checkpoint \
@@ -176,6 +186,14 @@ fn main() -> Result<()> {
         config.guidance.mode,
         if config.guidance.mode.uses_expert() {
             format!("; expert: {}", config.guidance.expert.build(0)?.name())
+        } else {
+            String::new()
+        },
+        if config.guidance.path_inflation_m > 0.0 {
+            format!(
+                "; path guidance round seen boxes grown by {} m",
+                config.guidance.path_inflation_m
+            )
         } else {
             String::new()
         },

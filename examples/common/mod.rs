@@ -461,6 +461,11 @@ pub(crate) struct GuideArgs {
 }
 
 impl GuideArgs {
+    /// `true` when the path guidance flag was given.
+    pub(crate) const fn is_set(&self) -> bool {
+        self.path_guidance_m.is_some()
+    }
+
     /// Sets the given flags in `config`.
     pub(crate) fn apply(&self, config: &mut TaskConfig) {
         let guidance = &mut config.guidance;

@@ -888,7 +888,11 @@ mod tests {
                 } else {
                     waypoints += 1;
                 }
-                assert_eq!(bits(fb), bits(replay.frame()), "seed {seed} step {t}: replay");
+                assert_eq!(
+                    bits(fb),
+                    bits(replay.frame()),
+                    "seed {seed} step {t}: replay"
+                );
                 let action = [0, 0, 0, 1, 0, 0, 0, 2][t % 8];
                 let (sa, sb) = (a.step(action).unwrap(), b.step(action).unwrap());
                 replay.step(action).unwrap();

@@ -49,7 +49,7 @@ pub use info::{RingReading, StepInfo};
 pub use metrics::{EpisodeOutcome, EpisodeSummary, MeanStd, Metrics, SeedMetrics};
 pub use mover_objects::OUTLINE_LINK_M;
 pub use paired::{PairedEstimate, PairedRow, PairedTotal, paired_differences, paired_total};
-pub use path_guide::{PATH_WAYPOINT_HOLD_M, PATH_WAYPOINT_REACHED_M};
+pub use path_guide::{PATH_WAYPOINT_HOLD_M, PATH_WAYPOINT_REACHED_M, SHIPPED_PATH_INFLATION_M};
 pub use perception_audit::{
     AUDIT_NEAR_M, AUDIT_ON_BODY_M, AUDIT_SPEED_BANDS_M_S, PerceptionAudit, perception_audit_table,
 };

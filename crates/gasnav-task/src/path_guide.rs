@@ -59,6 +59,13 @@ pub(crate) struct PathGuide {
     held: Option<Point2<f64>>,
 }
 
+/// The path guidance the `search` example runs with the shipped policy, m
+/// ([`TaskGuidanceConfig::path_inflation_m`](crate::TaskGuidanceConfig::path_inflation_m),
+/// whose default stays 0, the paper's K): session 36's rule on selection seed indices
+/// 1000–1004 (+8.8 ± 4.6 successes per seed index, short of its two standard errors) and its
+/// pre-registered replication on 11000–11009 (+9.3 ± 2.0, passed), docs/decisions.md.
+pub const SHIPPED_PATH_INFLATION_M: f64 = 0.10;
+
 /// A held waypoint is given up within this distance of the robot, m: the next one lies past it.
 pub const PATH_WAYPOINT_REACHED_M: f64 = 0.2;
 
