@@ -19,7 +19,8 @@
 //! 7. the LiDAR scans (16 x 1800 beams by default) and the frame is encoded: channel 0 the
 //!    range image E (from the scan's organised ranges; with `image.low_memory_s`, what
 //!    dropped below the lowest beam marked in its lowest row), channel 1 the guidance image K
-//!    of the new goal (Raw Data mode: the raw-concentration image; expert-and-raw mode: K, and
+//!    of the new goal (with `guidance.path_inflation_m`, of a waypoint round the boxes seen
+//!    so far where they block the straight way: `path_guide.rs`; Raw Data mode: the raw-concentration image; expert-and-raw mode: K, and
 //!    the raw-concentration image as channel 2), `[channel][row][column]` f32.
 //!
 //! The episode seed is split into independent streams (scene, expert, gas, LiDAR; see
@@ -519,6 +520,7 @@ impl GasSearchEnv {
             )?;
         }
         let mut rest = rest.chunks_exact_mut(n);
+        self.info.guide_point = self.info.goal;
         if mode.has_guidance_image()
             && let Some(k) = rest.next()
         {

@@ -4,8 +4,9 @@
 //!
 //! The paper's K marks the local goal wherever it lies, behind a box or beyond a gap too narrow
 //! for the robot, and the policy, which sees only the range image's 90 degrees, is left to find
-//! the way round. In cluttered rows most of our shielded failures are timeouts of that kind: the
-//! robot pushes at a gap the shield will not let it through, or circles a box (session 36).
+//! the way round. In cluttered rows the shielded failures are timeouts, and the ones looked at in
+//! session 36 were of that kind: the robot pushes at a gap the shield will not let it through,
+//! circles a box, or takes a long way round.
 //!
 //! [`PathGuide`] keeps a grid of what the LiDAR has seen over the episode (`map` frame, over the
 //! room's extent, which the expert's search area already gives):
@@ -18,9 +19,11 @@
 //!
 //! Where the straight segment from the robot to the goal crosses a grown cell, the waypoint is
 //! the farthest point along the shortest path to the goal over the free cells
-//! ([`gasnav_sim::PathField`]) that the robot sees in a straight line; where the way is clear,
-//! where no path leads to the goal, or where the goal is reached in sight, K shows the goal as
-//! in the paper. Cells at either end of a segment that are grown over (a robot already within
+//! ([`gasnav_sim::PathField`]) that the robot sees in a straight line, which is the goal itself
+//! where the path's end is in sight; where the way is clear or no path leads to the goal, K
+//! shows the goal as in the paper. A waypoint is held while it stays in sight, farther than
+//! [`PATH_WAYPOINT_REACHED_M`] and on a way at most [`PATH_WAYPOINT_HOLD_M`] longer than the
+//! shortest. Cells at either end of a segment that are grown over (a robot already within
 //! the margin of a box, a goal beside one) do not block it. The goal schedule and the reward
 //! still use the expert's goal.
 //!
