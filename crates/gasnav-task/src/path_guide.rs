@@ -33,24 +33,15 @@ use crate::config::PATH_CELL_M;
 use gasnav_sim::{OccupancyGrid, PathField};
 use nalgebra::{Isometry3, Point2, Point3};
 
-/// What the LiDAR has shown of a cell.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Seen {
-    Unknown,
-    Free,
-    Occupied,
-}
-
 /// The seen-occupancy grid and the waypoint search of path guidance (see the module docs).
 #[derive(Debug, Clone)]
 pub(crate) struct PathGuide {
     /// The obstacle height band, m above the floor.
     band: (f64, f64),
-    origin: Point2<f64>,
-    width: usize,
-    height: usize,
-    seen: Vec<Seen>,
-    /// Scratch: occupied cells grown by the inflation; what the path search runs on.
+    /// Per cell of `grown`'s extent, row-major: the LiDAR's latest word was a band point in
+    /// it (unseen and seen-through cells are free).
+    occupied: Vec<bool>,
+    /// The occupied cells grown by the inflation, over the room: what the path search runs on.
     grown: OccupancyGrid,
     /// Cell offsets within the inflation radius.
     disk: Vec<(isize, isize)>,
@@ -95,10 +86,7 @@ impl PathGuide {
         }
         Self {
             band,
-            origin: Point2::origin(),
-            width: 0,
-            height: 0,
-            seen: Vec::new(),
+            occupied: Vec::new(),
             grown: OccupancyGrid {
                 origin_m: Point2::origin(),
                 resolution_m: PATH_CELL_M,
@@ -115,27 +103,22 @@ impl PathGuide {
 
     /// Forgets everything seen and covers the rectangle `min`–`max` (`map`, m): a new episode.
     pub(crate) fn reset(&mut self, min: Point2<f64>, max: Point2<f64>) {
-        self.origin = min;
         self.held = None;
-        self.width = (((max.x - min.x) / PATH_CELL_M).ceil() as usize).max(1);
-        self.height = (((max.y - min.y) / PATH_CELL_M).ceil() as usize).max(1);
-        self.seen.clear();
-        self.seen.resize(self.width * self.height, Seen::Unknown);
-        self.grown.origin_m = min;
-        self.grown.width = self.width;
-        self.grown.height = self.height;
-        self.grown.cells.clear();
-        self.grown.cells.resize(self.width * self.height, false);
+        let g = &mut self.grown;
+        g.origin_m = min;
+        g.width = (((max.x - min.x) / PATH_CELL_M).ceil() as usize).max(1);
+        g.height = (((max.y - min.y) / PATH_CELL_M).ceil() as usize).max(1);
+        g.cells.clear();
+        g.cells.resize(g.width * g.height, false);
+        self.occupied.clear();
+        self.occupied.resize(g.width * g.height, false);
     }
 
+    /// The row-major index of the cell holding `p`, `None` outside the room.
     fn cell_of(&self, p: &Point2<f64>) -> Option<usize> {
-        let fx = (p.x - self.origin.x) / PATH_CELL_M;
-        let fy = (p.y - self.origin.y) / PATH_CELL_M;
-        if !(fx >= 0.0 && fy >= 0.0) {
-            return None;
-        }
-        let (ix, iy) = (fx as usize, fy as usize);
-        (ix < self.width && iy < self.height).then_some(iy * self.width + ix)
+        self.grown
+            .cell_of(p)
+            .map(|(ix, iy)| iy * self.grown.width + ix)
     }
 
     /// Takes in one scan, `points` in the `velodyne` frame at `map_from_velodyne`: clears the
@@ -179,24 +162,22 @@ impl PathGuide {
             for k in 0..n {
                 let q = from + (end - from) * (k as f64 / n as f64);
                 if let Some(c) = self.cell_of(&q) {
-                    self.seen[c] = Seen::Free;
+                    self.occupied[c] = false;
                 }
             }
         }
         for &c in &self.hits {
-            self.seen[c] = Seen::Occupied;
+            self.occupied[c] = true;
         }
         self.regrow();
     }
 
     fn regrow(&mut self) {
-        let (w, h) = (self.width as isize, self.height as isize);
+        let width = self.grown.width;
+        let (w, h) = (width as isize, self.grown.height as isize);
         self.grown.cells.fill(false);
-        for (i, s) in self.seen.iter().enumerate() {
-            if *s != Seen::Occupied {
-                continue;
-            }
-            let (x, y) = ((i % self.width) as isize, (i / self.width) as isize);
+        for (i, _) in self.occupied.iter().enumerate().filter(|(_, o)| **o) {
+            let (x, y) = ((i % width) as isize, (i / width) as isize);
             for &(dx, dy) in &self.disk {
                 let (nx, ny) = (x + dx, y + dy);
                 if (0..w).contains(&nx) && (0..h).contains(&ny) {
@@ -209,7 +190,7 @@ impl PathGuide {
     /// What K shows for the robot at `robot` and the expert's `goal` (`map`): the goal where it
     /// is in sight or unreachable, else the farthest point in sight along the shortest path.
     pub(crate) fn waypoint(&mut self, robot: &Point2<f64>, goal: &Point2<f64>) -> Point2<f64> {
-        if self.width == 0 || in_sight(&self.grown, robot, goal) {
+        if self.occupied.is_empty() || in_sight(&self.grown, robot, goal) {
             self.held = None;
             return *goal;
         }
