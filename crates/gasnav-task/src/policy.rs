@@ -13,7 +13,7 @@ use crate::scan_memory::Mover;
 use crate::vfh::wrap_angle;
 use gasnav_sac::{Environment, ObservationSpec};
 use gasnav_sim::{Action, LidarConfig, RobotModel};
-use nalgebra::{Isometry3, Point3};
+use nalgebra::{Isometry3, Point2, Point3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -60,7 +60,19 @@ impl<'a> PolicyInput<'a> {
     /// Bearing of the local goal relative to the robot heading, rad in (-pi, pi].
     #[must_use]
     pub fn goal_bearing_rad(&self) -> f64 {
-        let d = self.info.goal - self.info.pose.position();
+        self.bearing_rad(&self.info.goal)
+    }
+
+    /// Bearing of what the guidance image K shows ([`StepInfo::guide_point`]: the local goal,
+    /// or with path guidance a waypoint on the way round what the LiDAR has seen) relative to
+    /// the robot heading, rad in (-pi, pi].
+    #[must_use]
+    pub fn guide_bearing_rad(&self) -> f64 {
+        self.bearing_rad(&self.info.guide_point)
+    }
+
+    fn bearing_rad(&self, target: &Point2<f64>) -> f64 {
+        let d = target - self.info.pose.position();
         wrap_angle(d.y.atan2(d.x) - self.info.pose.yaw_rad)
     }
 }

@@ -1,7 +1,10 @@
 //! The paper's "Method of Tradition" (Sec. V-C): expert waypoints followed strictly by an
 //! independent reactive navigator, here VFH+ ([`crate::Vfh`]) over the 3D LiDAR.
 //!
-//! Each decision: the goal bearing relative to the heading is the VFH+ target; if its sector is
+//! Each decision: the bearing of the point the guidance image K shows
+//! ([`StepInfo::guide_point`](crate::StepInfo::guide_point): the expert's goal, or with path
+//! guidance a waypoint on the way round the boxes seen so far, so the same point the learned
+//! policy is shown) relative to the heading is the VFH+ target; if its sector is
 //! free the robot turns toward it and drives forward once aligned (within
 //! `align_tolerance_rad`); if it is blocked VFH+ picks the cheapest free valley direction and
 //! the robot steers there instead. With every sector blocked the robot turns left in place
@@ -108,7 +111,7 @@ impl Policy for TraditionPolicy {
         self.collect_band_points(input, reach);
         let decision = self
             .vfh
-            .decide_from_band(&self.band_points, input.goal_bearing_rad());
+            .decide_from_band(&self.band_points, input.guide_bearing_rad());
         self.last = Some(decision);
         let turn_toward = |d: f64| {
             if d >= 0.0 {
@@ -169,6 +172,7 @@ mod tests {
         let mount = robot.lidar_mount;
         let mut info = StepInfo::empty();
         info.goal = Point2::new(2.0, 0.0);
+        info.guide_point = info.goal;
         let mut policy = TraditionPolicy::new(VfhConfig::default()).unwrap();
         let free = policy.act(&input(&info, &[], &mount, &robot)).unwrap();
         assert_eq!(free, Action::Forward);
@@ -191,14 +195,33 @@ mod tests {
         let mount = robot.lidar_mount;
         let mut info = StepInfo::empty();
         info.goal = Point2::new(-2.0, 0.001);
+        info.guide_point = info.goal;
         let mut policy = TraditionPolicy::new(VfhConfig::default()).unwrap();
         let first = policy.act(&input(&info, &[], &mount, &robot)).unwrap();
         assert!(matches!(first, Action::TurnLeft | Action::TurnRight));
         info.goal = Point2::new(-2.0, -0.001);
+        info.guide_point = info.goal;
         let second = policy.act(&input(&info, &[], &mount, &robot)).unwrap();
         assert_eq!(
             first, second,
             "no dithering between turns for a goal behind"
         );
+    }
+
+    #[test]
+    fn steers_at_the_guide_point_not_the_goal() {
+        let robot = RobotModel::burger().unwrap();
+        let mount = robot.lidar_mount;
+        let mut info = StepInfo::empty();
+        // The goal straight ahead, the path guide's waypoint to the left.
+        info.goal = Point2::new(2.0, 0.0);
+        info.guide_point = Point2::new(0.0, 2.0);
+        let mut policy = TraditionPolicy::new(VfhConfig::default()).unwrap();
+        let a = policy.act(&input(&info, &[], &mount, &robot)).unwrap();
+        assert_eq!(a, Action::TurnLeft);
+        info.guide_point = Point2::new(0.0, -2.0);
+        policy.reset(0);
+        let b = policy.act(&input(&info, &[], &mount, &robot)).unwrap();
+        assert_eq!(b, Action::TurnRight);
     }
 }
