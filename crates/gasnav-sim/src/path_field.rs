@@ -8,9 +8,6 @@
 //! plus the straight segment to its centre; a point with no reachable cell within
 //! [`PathField::QUERY_RADIUS_CELLS`] has none.
 
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
-
 use nalgebra::Point2;
 
 use crate::error::{Result, SimError};
@@ -25,30 +22,6 @@ pub struct PathField {
     goal_cell: Option<(usize, usize)>,
     /// Per cell, row-major like the grid: path length to the goal, m (`+inf`: unreachable).
     lengths_m: Vec<f64>,
-}
-
-/// A cell on Dijkstra's frontier, ordered so that [`BinaryHeap`] pops the shortest first.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Frontier {
-    length_m: f64,
-    index: usize,
-}
-
-impl Eq for Frontier {}
-
-impl Ord for Frontier {
-    fn cmp(&self, other: &Self) -> Ordering {
-        other
-            .length_m
-            .total_cmp(&self.length_m)
-            .then_with(|| other.index.cmp(&self.index))
-    }
-}
-
-impl PartialOrd for Frontier {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
 }
 
 /// The eight neighbour offsets, orthogonal first (a move is diagonal when both are non-zero).
@@ -201,53 +174,82 @@ impl PathField {
     }
 }
 
+/// Bucket width of [`dijkstra`]'s queue, in cell sides. Any move costs at least one side, two
+/// buckets, so no cell popped from a bucket can shorten another cell of the same bucket, and
+/// the cells of one bucket may be settled in any order.
+const BUCKET_SIDES: f64 = 0.5;
+
+/// Buckets of [`dijkstra`]'s ring: a diagonal move (`sqrt(2)` sides, under three buckets)
+/// lands at most three buckets ahead of the one being emptied, and the rest is slack for
+/// rounding.
+const RING_BUCKETS: usize = 8;
+
 /// Path lengths from every cell of `grid` to `goal`, whose cell (`gx`, `gy`) seeds the search at
 /// the distance from its centre, occupied or not; unreachable cells stay `+inf`.
+///
+/// The queue is a ring of buckets half a cell side wide (Dial's algorithm). Every move is at
+/// least two buckets long, so a bucket's cells are final when it is reached and each cell is
+/// expanded once; a length lowered later would be queued again all the same. Either way the
+/// lengths are the least solution of "a cell's length is the least of its neighbours' lengths
+/// plus the move", whatever the order of ties, so they are bit for bit those of a binary-heap
+/// Dijkstra (a unit test checks it on random grids), without the heap's cost.
 fn dijkstra(grid: &OccupancyGrid, (gx, gy): (usize, usize), goal: &Point2<f64>) -> Vec<f64> {
     let mut lengths_m = vec![f64::INFINITY; grid.cells.len()];
     let seed = gy * grid.width + gx;
     let start = (grid.center_of(gx, gy) - goal).norm();
-    if let Some(l) = lengths_m.get_mut(seed) {
-        *l = start;
-    }
-    let mut heap = BinaryHeap::from([Frontier {
-        length_m: start,
-        index: seed,
-    }]);
     let side = grid.resolution_m;
-    while let Some(Frontier { length_m, index }) = heap.pop() {
-        if lengths_m.get(index).is_some_and(|&l| length_m > l) {
-            continue;
-        }
-        let (x, y) = (index % grid.width, index / grid.width);
-        for (dx, dy) in NEIGHBOURS {
-            let diagonal = dx != 0 && dy != 0;
-            let Some((nx, ny)) = free_cell(grid, x, y, dx, dy) else {
-                continue;
-            };
-            if diagonal
-                && (free_cell(grid, x, y, dx, 0).is_none()
-                    || free_cell(grid, x, y, 0, dy).is_none())
-            {
+    let Some(l) = lengths_m.get_mut(seed) else {
+        return lengths_m;
+    };
+    if !(start.is_finite() && side.is_finite() && side > 0.0) {
+        return lengths_m;
+    }
+    *l = start;
+    let bucket_m = BUCKET_SIDES * side;
+    // Lengths are finite and non-negative here; the cast saturates far beyond any room.
+    let bucket_of = |length_m: f64| (length_m / bucket_m) as usize;
+    let mut ring: [Vec<(f64, usize)>; RING_BUCKETS] = Default::default();
+    let mut current = bucket_of(start);
+    ring[current % RING_BUCKETS].push((start, seed));
+    let mut queued = 1_usize;
+    while queued > 0 {
+        let slot = current % RING_BUCKETS;
+        while let Some((length_m, index)) = ring[slot].pop() {
+            queued -= 1;
+            if lengths_m.get(index).is_some_and(|&l| length_m > l) {
                 continue;
             }
-            let step = if diagonal {
-                side * std::f64::consts::SQRT_2
-            } else {
-                side
-            };
-            let n = ny * grid.width + nx;
-            let candidate = length_m + step;
-            if let Some(l) = lengths_m.get_mut(n)
-                && candidate < *l
-            {
-                *l = candidate;
-                heap.push(Frontier {
-                    length_m: candidate,
-                    index: n,
-                });
+            let (x, y) = (index % grid.width, index / grid.width);
+            for (dx, dy) in NEIGHBOURS {
+                let diagonal = dx != 0 && dy != 0;
+                let Some((nx, ny)) = free_cell(grid, x, y, dx, dy) else {
+                    continue;
+                };
+                if diagonal
+                    && (free_cell(grid, x, y, dx, 0).is_none()
+                        || free_cell(grid, x, y, 0, dy).is_none())
+                {
+                    continue;
+                }
+                let step = if diagonal {
+                    side * std::f64::consts::SQRT_2
+                } else {
+                    side
+                };
+                let n = ny * grid.width + nx;
+                let candidate = length_m + step;
+                if let Some(l) = lengths_m.get_mut(n)
+                    && candidate < *l
+                {
+                    *l = candidate;
+                    // At least one bucket ahead of `current`, at most three (plus rounding).
+                    let bucket = bucket_of(candidate).max(current + 1);
+                    ring[bucket % RING_BUCKETS].push((candidate, n));
+                    queued += 1;
+                }
             }
         }
+        current += 1;
     }
     lengths_m
 }
@@ -270,11 +272,134 @@ fn offset(x: usize, y: usize, dx: isize, dy: isize) -> Option<(usize, usize)> {
 
 #[cfg(test)]
 mod tests {
+    use std::cmp::Ordering;
+    use std::collections::BinaryHeap;
+
     use approx::assert_abs_diff_eq;
+    use proptest::prelude::*;
 
     use super::*;
     use crate::obstacle::{Obstacle, ObstacleKind, Room};
     use crate::pose::Pose2;
+
+    /// A cell on Dijkstra's frontier, ordered so that [`BinaryHeap`] pops the shortest first.
+    #[derive(Debug, Clone, Copy, PartialEq)]
+    struct Frontier {
+        length_m: f64,
+        index: usize,
+    }
+
+    impl Eq for Frontier {}
+
+    impl Ord for Frontier {
+        fn cmp(&self, other: &Self) -> Ordering {
+            other
+                .length_m
+                .total_cmp(&self.length_m)
+                .then_with(|| other.index.cmp(&self.index))
+        }
+    }
+
+    impl PartialOrd for Frontier {
+        fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+            Some(self.cmp(other))
+        }
+    }
+
+    /// The binary-heap Dijkstra the bucket queue replaced, as the reference.
+    fn heap_dijkstra(
+        grid: &OccupancyGrid,
+        (gx, gy): (usize, usize),
+        goal: &Point2<f64>,
+    ) -> Vec<f64> {
+        let mut lengths_m = vec![f64::INFINITY; grid.cells.len()];
+        let seed = gy * grid.width + gx;
+        let start = (grid.center_of(gx, gy) - goal).norm();
+        lengths_m[seed] = start;
+        let mut heap = BinaryHeap::from([Frontier {
+            length_m: start,
+            index: seed,
+        }]);
+        let side = grid.resolution_m;
+        while let Some(Frontier { length_m, index }) = heap.pop() {
+            if length_m > lengths_m[index] {
+                continue;
+            }
+            let (x, y) = (index % grid.width, index / grid.width);
+            for (dx, dy) in NEIGHBOURS {
+                let diagonal = dx != 0 && dy != 0;
+                let Some((nx, ny)) = free_cell(grid, x, y, dx, dy) else {
+                    continue;
+                };
+                if diagonal
+                    && (free_cell(grid, x, y, dx, 0).is_none()
+                        || free_cell(grid, x, y, 0, dy).is_none())
+                {
+                    continue;
+                }
+                let step = if diagonal {
+                    side * std::f64::consts::SQRT_2
+                } else {
+                    side
+                };
+                let n = ny * grid.width + nx;
+                let candidate = length_m + step;
+                if candidate < lengths_m[n] {
+                    lengths_m[n] = candidate;
+                    heap.push(Frontier {
+                        length_m: candidate,
+                        index: n,
+                    });
+                }
+            }
+        }
+        lengths_m
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(64))]
+
+        /// The bucket queue gives the binary heap's lengths bit for bit, on random grids,
+        /// resolutions and goals.
+        #[test]
+        fn bucket_queue_lengths_are_the_heap_s_bit_for_bit(
+            width in 1_usize..40,
+            height in 1_usize..40,
+            resolution_m in 0.01_f64..0.3,
+            fill in 0.0_f64..0.5,
+            cell_seed in any::<u64>(),
+            goal_frac in (0.0_f64..1.0, 0.0_f64..1.0),
+        ) {
+            let mut state = cell_seed | 1;
+            let cells = (0..width * height)
+                .map(|_| {
+                    // xorshift64: a cheap, deterministic fill.
+                    state ^= state << 13;
+                    state ^= state >> 7;
+                    state ^= state << 17;
+                    (state % 1000) as f64 / 1000.0 < fill
+                })
+                .collect();
+            let grid = OccupancyGrid {
+                origin_m: Point2::new(-1.3, 0.7),
+                resolution_m,
+                width,
+                height,
+                cells,
+            };
+            let goal = Point2::new(
+                -1.3 + goal_frac.0 * width as f64 * resolution_m,
+                0.7 + goal_frac.1 * height as f64 * resolution_m,
+            );
+            let Some(cell) = grid.cell_of(&goal) else {
+                return Ok(());
+            };
+            let fast = dijkstra(&grid, cell, &goal);
+            let reference = heap_dijkstra(&grid, cell, &goal);
+            let bits = |v: &[f64]| v.iter().map(|l| l.to_bits()).collect::<Vec<_>>();
+            prop_assert_eq!(bits(&fast), bits(&reference));
+        }
+    }
 
     fn open_field(goal: Point2<f64>) -> PathField {
         let room = Room::new(4.0, 4.0, 2.5).unwrap();
