@@ -182,6 +182,12 @@ struct TrainConfig {
     /// of moving time, s (gasnav-task's `image.low_memory_s`; not in the paper). `None` = not
     /// at all (the paper's E).
     low_memory_s: Option<f64>,
+    /// Path guidance in every phase and in the periodic evaluations (gasnav-task's
+    /// `TaskGuidanceConfig::path_inflation_m`; not in the paper): where the straight way to the
+    /// goal behind K crosses a box the LiDAR has seen, grown by this much, m, K shows the
+    /// farthest point in sight along the shortest way round instead. `None` = K marks the goal,
+    /// the paper.
+    path_guidance_m: Option<f64>,
     /// Train with gasnav-task's safety shield in the loop (not in the paper): an action the
     /// swept-footprint check rejects is replaced by a safe one, and the agent, which learns
     /// from its own choice, is charged this much reward for the replacement. The periodic
@@ -262,6 +268,7 @@ impl Default for TrainConfig {
             guidance_normalisation_m: None,
             range_normalisation_m: None,
             low_memory_s: None,
+            path_guidance_m: None,
             shield_penalty: None,
             unsafe_action_penalty: None,
             success_reward: None,
@@ -404,6 +411,12 @@ struct Args {
     /// this long of moving time, s (not in the paper; 10 is the shield's blind-spot memory).
     #[arg(long)]
     low_memory_s: Option<f64>,
+    /// Path guidance (not in the paper): where the straight way to the goal crosses a box the
+    /// LiDAR has seen, grown by this much, m, K shows the farthest point in sight along the
+    /// shortest way round, in every phase and in the periodic evaluations (the shipped policy
+    /// runs with 0.1; default: off, the paper's K).
+    #[arg(long)]
+    path_guidance_m: Option<f64>,
     /// Reward safe distance L_d, m of footprint clearance (paper 0.6 m, centre to centre).
     #[arg(long)]
     safe_distance_m: Option<f64>,
@@ -543,6 +556,7 @@ impl Args {
         c.guidance_normalisation_m = self.guidance_normalisation_m.or(c.guidance_normalisation_m);
         c.range_normalisation_m = self.range_normalisation_m.or(c.range_normalisation_m);
         c.low_memory_s = self.low_memory_s.or(c.low_memory_s);
+        c.path_guidance_m = self.path_guidance_m.or(c.path_guidance_m);
         c.shield_penalty = self.shield_penalty.or(c.shield_penalty);
         c.unsafe_action_penalty = self.unsafe_action_penalty.or(c.unsafe_action_penalty);
         c.success_reward = self.success_reward.or(c.success_reward);
@@ -598,6 +612,7 @@ impl Args {
         for (name, p) in [
             ("shield_penalty", c.shield_penalty),
             ("unsafe_action_penalty", c.unsafe_action_penalty),
+            ("path_guidance_m", c.path_guidance_m),
         ] {
             if p.is_some_and(|p| !(p.is_finite() && p >= 0.0)) {
                 bail!("{name} must be finite and >= 0");
@@ -627,6 +642,9 @@ fn phases(c: &TrainConfig) -> Result<Vec<CurriculumPhase>> {
         }
         if let Some(s) = c.low_memory_s {
             t.image.low_memory_s = s;
+        }
+        if let Some(m) = c.path_guidance_m {
+            t.guidance.path_inflation_m = m;
         }
         if let Some(r) = c.success_reward {
             t.episode.success_reward = r;

@@ -260,9 +260,11 @@ pub(crate) fn with_policy_inputs(mut config: TaskConfig, dir: Option<&Path>) -> 
         .map(|m| trained_inputs(m))
         .collect::<Result<Vec<_>>>()?;
     // An ensemble that names its own expert replaces its members' experts (and their
-    // schedules), so only the rest of what they read must agree.
+    // schedules), so only the rest of what they read must agree. Path guidance is chosen where
+    // the policy runs (`--path-guidance-m`), whatever its members were trained with.
     let read = |x: &Option<(ImageConfig, TaskGuidanceConfig)>| {
         x.clone().map(|(image, mut guidance)| {
+            guidance.path_inflation_m = 0.0;
             if let Some(expert) = &deployed {
                 guidance.expert = *expert;
                 guidance.max_steps_per_goal = None;
