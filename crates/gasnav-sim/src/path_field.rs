@@ -201,10 +201,14 @@ fn dijkstra(grid: &OccupancyGrid, (gx, gy): (usize, usize), goal: &Point2<f64>) 
     let Some(l) = lengths_m.get_mut(seed) else {
         return lengths_m;
     };
-    if !(start.is_finite() && side.is_finite() && side > 0.0) {
+    if !start.is_finite() {
         return lengths_m;
     }
     *l = start;
+    if !(side.is_finite() && side > 0.0) {
+        // A degenerate grid (no cell side) reaches only the goal's cell.
+        return lengths_m;
+    }
     let bucket_m = BUCKET_SIDES * side;
     // Lengths are finite and non-negative here; the cast saturates far beyond any room.
     let bucket_of = |length_m: f64| (length_m / bucket_m) as usize;
@@ -219,25 +223,7 @@ fn dijkstra(grid: &OccupancyGrid, (gx, gy): (usize, usize), goal: &Point2<f64>) 
             if lengths_m.get(index).is_some_and(|&l| length_m > l) {
                 continue;
             }
-            let (x, y) = (index % grid.width, index / grid.width);
-            for (dx, dy) in NEIGHBOURS {
-                let diagonal = dx != 0 && dy != 0;
-                let Some((nx, ny)) = free_cell(grid, x, y, dx, dy) else {
-                    continue;
-                };
-                if diagonal
-                    && (free_cell(grid, x, y, dx, 0).is_none()
-                        || free_cell(grid, x, y, 0, dy).is_none())
-                {
-                    continue;
-                }
-                let step = if diagonal {
-                    side * std::f64::consts::SQRT_2
-                } else {
-                    side
-                };
-                let n = ny * grid.width + nx;
-                let candidate = length_m + step;
+            for_each_move(grid, index, length_m, |n, candidate| {
                 if let Some(l) = lengths_m.get_mut(n)
                     && candidate < *l
                 {
@@ -247,11 +233,42 @@ fn dijkstra(grid: &OccupancyGrid, (gx, gy): (usize, usize), goal: &Point2<f64>) 
                     ring[bucket % RING_BUCKETS].push((candidate, n));
                     queued += 1;
                 }
-            }
+            });
         }
         current += 1;
     }
     lengths_m
+}
+
+/// Calls `visit(n, length_m + move)` for each free neighbour `n` of cell `index` (row-major),
+/// orthogonal moves costing one side and diagonal ones `sqrt(2)` sides, a diagonal only where it
+/// cuts no occupied corner.
+#[inline]
+fn for_each_move(
+    grid: &OccupancyGrid,
+    index: usize,
+    length_m: f64,
+    mut visit: impl FnMut(usize, f64),
+) {
+    let side = grid.resolution_m;
+    let (x, y) = (index % grid.width, index / grid.width);
+    for (dx, dy) in NEIGHBOURS {
+        let diagonal = dx != 0 && dy != 0;
+        let Some((nx, ny)) = free_cell(grid, x, y, dx, dy) else {
+            continue;
+        };
+        if diagonal
+            && (free_cell(grid, x, y, dx, 0).is_none() || free_cell(grid, x, y, 0, dy).is_none())
+        {
+            continue;
+        }
+        let step = if diagonal {
+            side * std::f64::consts::SQRT_2
+        } else {
+            side
+        };
+        visit(ny * grid.width + nx, length_m + step);
+    }
 }
 
 /// Cell (`x + dx`, `y + dy`) when it is free (cells beyond the grid count as occupied).
@@ -306,7 +323,7 @@ mod tests {
         }
     }
 
-    /// The binary-heap Dijkstra the bucket queue replaced, as the reference.
+    /// The binary-heap Dijkstra the bucket queue replaced (the same moves), as the reference.
     fn heap_dijkstra(
         grid: &OccupancyGrid,
         (gx, gy): (usize, usize),
@@ -320,30 +337,11 @@ mod tests {
             length_m: start,
             index: seed,
         }]);
-        let side = grid.resolution_m;
         while let Some(Frontier { length_m, index }) = heap.pop() {
             if length_m > lengths_m[index] {
                 continue;
             }
-            let (x, y) = (index % grid.width, index / grid.width);
-            for (dx, dy) in NEIGHBOURS {
-                let diagonal = dx != 0 && dy != 0;
-                let Some((nx, ny)) = free_cell(grid, x, y, dx, dy) else {
-                    continue;
-                };
-                if diagonal
-                    && (free_cell(grid, x, y, dx, 0).is_none()
-                        || free_cell(grid, x, y, 0, dy).is_none())
-                {
-                    continue;
-                }
-                let step = if diagonal {
-                    side * std::f64::consts::SQRT_2
-                } else {
-                    side
-                };
-                let n = ny * grid.width + nx;
-                let candidate = length_m + step;
+            for_each_move(grid, index, length_m, |n, candidate| {
                 if candidate < lengths_m[n] {
                     lengths_m[n] = candidate;
                     heap.push(Frontier {
@@ -351,7 +349,7 @@ mod tests {
                         index: n,
                     });
                 }
-            }
+            });
         }
         lengths_m
     }
