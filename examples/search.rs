@@ -81,8 +81,9 @@ fn method_help() -> String {
     format!(
         "Method: auto (the best shipped policy behind the safety shield, with path guidance \
          (`--path-guidance-m {}` unless given or with --config; not in the paper): {}; \
-         Tradition if none is shipped), tradition, greedy, random, sac (the policy alone, as in the paper), raw (the \
-         shipped Raw Data baseline, reading raw ring concentrations); a `+shield` suffix (e.g. \
+         Tradition if none is shipped), tradition, greedy, random, sac (the policy alone, as in \
+         the paper), raw (the shipped Raw Data baseline, reading raw ring concentrations); a \
+         `+shield` suffix (e.g. \
          `sac+shield`, `greedy+shield`) adds the swept-footprint safety shield (not in the paper)",
         SHIPPED_PATH_INFLATION_M,
         common::shipped_preference_text()

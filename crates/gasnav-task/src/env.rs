@@ -20,8 +20,9 @@
 //!    range image E (from the scan's organised ranges; with `image.low_memory_s`, what
 //!    dropped below the lowest beam marked in its lowest row), channel 1 the guidance image K
 //!    of the new goal (with `guidance.path_inflation_m`, of a waypoint round the boxes seen
-//!    so far where they block the straight way: `path_guide.rs`; Raw Data mode: the raw-concentration image; expert-and-raw mode: K, and
-//!    the raw-concentration image as channel 2), `[channel][row][column]` f32.
+//!    so far where they block the straight way: `path_guide.rs`; Raw Data mode: the
+//!    raw-concentration image; expert-and-raw mode: K, and the raw-concentration image as
+//!    channel 2), `[channel][row][column]` f32.
 //!
 //! The episode seed is split into independent streams (scene, expert, gas, LiDAR; see
 //! [`crate::seeds`]), so one seed gives a bit-identical episode for the same actions.
@@ -524,13 +525,10 @@ impl GasSearchEnv {
         if mode.has_guidance_image()
             && let Some(k) = rest.next()
         {
-            self.info.guide_point = match self.path_guide.as_mut() {
-                Some(guide) => {
-                    guide.observe(&world.map_from_velodyne(), self.scan.points());
-                    guide.waypoint(&world.pose().position(), &self.info.goal)
-                }
-                None => self.info.goal,
-            };
+            if let Some(guide) = self.path_guide.as_mut() {
+                guide.observe(&world.map_from_velodyne(), self.scan.points());
+                self.info.guide_point = guide.waypoint(&world.pose().position(), &self.info.goal);
+            }
             self.guidance
                 .encode(&map_from_robot, &self.info.guide_point, k)?;
         }
