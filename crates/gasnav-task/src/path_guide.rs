@@ -144,9 +144,7 @@ impl PathGuide {
             // A beam from the LiDAR to a point below the band's top ran below it all the way.
             if q.z <= self.band.1 {
                 let d = end - from;
-                let turn = d.y.atan2(d.x).rem_euclid(std::f64::consts::TAU);
-                let bin = ((turn / std::f64::consts::TAU * CLEARING_BINS as f64) as usize)
-                    .min(CLEARING_BINS - 1);
+                let bin = clearing_bin(d.x, d.y);
                 let reach = d.norm();
                 if self.clearing[bin].is_none_or(|(r, _)| reach > r) {
                     self.clearing[bin] = Some((reach, end));
@@ -234,6 +232,65 @@ impl PathGuide {
     }
 }
 
+/// The bearing bin of a beam going `(dx, dy)` (`map`): `floor` of its bearing in `[0, 2π)` in
+/// units of `2π / CLEARING_BINS`, bit for bit [`clearing_bin_exact`]'s. The bearing comes from
+/// [`atan_unit`] on the octant's ratio instead of `atan2`, which was a third of the guide's time
+/// (docs/benchmarks.md); where the result lies within [`CLEARING_BIN_MARGIN`] of a bin's edge,
+/// where rounding could put `atan2`'s on the other side, it is `atan2`'s.
+fn clearing_bin(dx: f64, dy: f64) -> usize {
+    use std::f64::consts::{FRAC_PI_2, PI, TAU};
+    let (ax, ay) = (dx.abs(), dy.abs());
+    let (small, large) = if ay > ax { (ax, ay) } else { (ay, ax) };
+    if large <= 0.0 {
+        return clearing_bin_exact(dx, dy);
+    }
+    let mut bearing = atan_unit(small / large);
+    if ay > ax {
+        bearing = FRAC_PI_2 - bearing;
+    }
+    if dx < 0.0 {
+        bearing = PI - bearing;
+    }
+    if dy < 0.0 {
+        bearing = -bearing;
+    }
+    let scaled = bearing.rem_euclid(TAU) / TAU * CLEARING_BINS as f64;
+    let within = scaled - scaled.floor();
+    if !(CLEARING_BIN_MARGIN..=1.0 - CLEARING_BIN_MARGIN).contains(&within) {
+        return clearing_bin_exact(dx, dy);
+    }
+    (scaled as usize).min(CLEARING_BINS - 1)
+}
+
+/// [`clearing_bin`] by `atan2`: the definition.
+fn clearing_bin_exact(dx: f64, dy: f64) -> usize {
+    let turn = dy.atan2(dx).rem_euclid(std::f64::consts::TAU);
+    ((turn / std::f64::consts::TAU * CLEARING_BINS as f64) as usize).min(CLEARING_BINS - 1)
+}
+
+/// Within this fraction of a bin of its edge [`clearing_bin`] asks `atan2`: 1.7e-6 rad, over a
+/// hundred times [`atan_unit`]'s largest error (1.4e-8 rad in the test
+/// `atan_unit_is_within_its_error_bound`) plus the few ulps of the steps after it.
+const CLEARING_BIN_MARGIN: f64 = 1e-4;
+
+/// `atan(t)` for `t` in `[0, 1]`, within 2e-8 rad: Abramowitz & Stegun 4.4.49, an odd polynomial
+/// of degree 17.
+fn atan_unit(t: f64) -> f64 {
+    const C: [f64; 8] = [
+        -0.333_331_452_8,
+        0.199_935_508_5,
+        -0.142_088_994_4,
+        0.106_562_639_3,
+        -0.075_289_640_0,
+        0.042_909_613_8,
+        -0.016_165_736_7,
+        0.002_866_225_7,
+    ];
+    let s = t * t;
+    let p = C.iter().rev().fold(0.0, |p, &c| p * s + c);
+    t + t * s * p
+}
+
 /// `true` when the segment `a`–`b` crosses no occupied cell of `grid` (outside it counts as
 /// occupied) between the occupied runs at its ends.
 fn in_sight(grid: &OccupancyGrid, a: &Point2<f64>, b: &Point2<f64>) -> bool {
@@ -253,6 +310,70 @@ fn in_sight(grid: &OccupancyGrid, a: &Point2<f64>, b: &Point2<f64>) -> bool {
 mod tests {
     use super::*;
     use nalgebra::Translation3;
+    use proptest::prelude::*;
+
+    #[test]
+    fn atan_unit_is_within_its_error_bound() {
+        let worst = (0..=1_000_000)
+            .map(|k| {
+                let t = f64::from(k) / 1e6;
+                (atan_unit(t) - t.atan()).abs()
+            })
+            .fold(0.0, f64::max);
+        assert!(worst < 2e-8, "{worst:e}");
+    }
+
+    /// Directions on and next to every bin edge, the axes and the diagonals, at several ranges.
+    #[test]
+    fn clearing_bin_is_atan2s_on_the_bin_edges() {
+        let mut checked = 0;
+        for edge in 0..CLEARING_BINS * 8 {
+            let angle = edge as f64 * std::f64::consts::TAU / (CLEARING_BINS * 8) as f64;
+            for nudge in [-1e-9, -1e-12, 0.0, 1e-12, 1e-9] {
+                for r in [1e-3, 0.7, 3.0, 40.0] {
+                    let (dx, dy) = (r * (angle + nudge).cos(), r * (angle + nudge).sin());
+                    assert_eq!(
+                        clearing_bin(dx, dy),
+                        clearing_bin_exact(dx, dy),
+                        "{dx} {dy}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        for (dx, dy) in [
+            (0.0, 0.0),
+            (-0.0, 0.0),
+            (0.0, -0.0),
+            (-0.0, -0.0),
+            (-1.0, 0.0),
+            (-1.0, -0.0),
+        ] {
+            assert_eq!(
+                clearing_bin(dx, dy),
+                clearing_bin_exact(dx, dy),
+                "{dx} {dy}"
+            );
+        }
+        assert_eq!(checked, CLEARING_BINS * 8 * 5 * 4);
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(20_000))]
+        #[test]
+        fn clearing_bin_is_atan2s(dx in -50.0..50.0f64, dy in -50.0..50.0f64) {
+            prop_assert_eq!(clearing_bin(dx, dy), clearing_bin_exact(dx, dy));
+        }
+
+        #[test]
+        fn clearing_bin_is_atan2s_for_f32_points(x in -5.0..5.0f32, y in -5.0..5.0f32, yaw in -4.0..4.0f64) {
+            // Scan points as observe gets them: f32 coordinates, rotated into `map` by an f64 yaw.
+            let (s, c) = yaw.sin_cos();
+            let (px, py) = (f64::from(x), f64::from(y));
+            let (dx, dy) = (c * px - s * py, s * px + c * py);
+            prop_assert_eq!(clearing_bin(dx, dy), clearing_bin_exact(dx, dy));
+        }
+    }
 
     /// The LiDAR 0.2 m above the map origin, looking along +x.
     fn lidar() -> Isometry3<f64> {
