@@ -252,14 +252,16 @@ fn clearing_bin(dx: f64, dy: f64) -> usize {
         bearing = PI - bearing;
     }
     if dy < 0.0 {
-        bearing = -bearing;
+        bearing = TAU - bearing;
     }
-    let scaled = bearing.rem_euclid(TAU) / TAU * CLEARING_BINS as f64;
-    let within = scaled - scaled.floor();
+    // `as` truncates, which is `floor` here (`scaled` >= 0) without its libm call.
+    let scaled = bearing / TAU * CLEARING_BINS as f64;
+    let bin = scaled as usize;
+    let within = scaled - bin as f64;
     if !(CLEARING_BIN_MARGIN..=1.0 - CLEARING_BIN_MARGIN).contains(&within) {
         return clearing_bin_exact(dx, dy);
     }
-    (scaled as usize).min(CLEARING_BINS - 1)
+    bin.min(CLEARING_BINS - 1)
 }
 
 /// [`clearing_bin`] by `atan2`: the definition.
