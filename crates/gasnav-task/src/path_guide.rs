@@ -234,9 +234,9 @@ impl PathGuide {
 
 /// The bearing bin of a beam going `(dx, dy)` (`map`): `floor` of its bearing in `[0, 2π)` in
 /// units of `2π / CLEARING_BINS`, bit for bit [`clearing_bin_exact`]'s. The bearing comes from
-/// [`atan_unit`] on the octant's ratio instead of `atan2`, which was a third of the guide's time
-/// (docs/benchmarks.md); where the result lies within [`CLEARING_BIN_MARGIN`] of a bin's edge,
-/// where rounding could put `atan2`'s on the other side, it is `atan2`'s.
+/// [`atan_unit`] on the octant's ratio instead of `atan2`, which took a third of a path-guided
+/// step (docs/benchmarks.md); where the result lies within [`CLEARING_BIN_MARGIN`] of a bin's
+/// edge, where rounding could put `atan2`'s on the other side, it is `atan2`'s.
 fn clearing_bin(dx: f64, dy: f64) -> usize {
     use std::f64::consts::{FRAC_PI_2, PI, TAU};
     let (ax, ay) = (dx.abs(), dy.abs());
