@@ -30,6 +30,7 @@
 //! [`TaskGuidanceConfig::path_inflation_m`]: crate::TaskGuidanceConfig::path_inflation_m
 
 use crate::config::PATH_CELL_M;
+use gasnav_encode::{FAST_ATAN2_MAX_ERROR_RAD, fast_atan2};
 use gasnav_sim::{OccupancyGrid, PathField};
 use nalgebra::{Isometry3, Point2, Point3};
 
@@ -234,28 +235,19 @@ impl PathGuide {
 
 /// The bearing bin of a beam going `(dx, dy)` (`map`): `floor` of its bearing in `[0, 2π)` in
 /// units of `2π / CLEARING_BINS`, bit for bit [`clearing_bin_exact`]'s. The bearing comes from
-/// [`atan_unit`] on the octant's ratio instead of `atan2`, which took a third of a path-guided
-/// step (docs/benchmarks.md); where the result lies within [`CLEARING_BIN_MARGIN`] of a bin's
-/// edge, where rounding could put `atan2`'s on the other side, it is `atan2`'s.
+/// [`fast_atan2`] instead of `atan2`, which took a third of a path-guided step
+/// (docs/benchmarks.md); where it lies within [`CLEARING_BIN_MARGIN`] of a bin's edge, where
+/// its error could put `atan2`'s on the other side, it is `atan2`'s.
 fn clearing_bin(dx: f64, dy: f64) -> usize {
-    use std::f64::consts::{FRAC_PI_2, PI, TAU};
-    let (ax, ay) = (dx.abs(), dy.abs());
-    let (small, large) = if ay > ax { (ax, ay) } else { (ay, ax) };
-    if large <= 0.0 {
-        return clearing_bin_exact(dx, dy);
-    }
-    let mut bearing = atan_unit(small / large);
-    if ay > ax {
-        bearing = FRAC_PI_2 - bearing;
-    }
-    if dx < 0.0 {
-        bearing = PI - bearing;
-    }
-    if dy < 0.0 {
-        bearing = TAU - bearing;
-    }
+    use std::f64::consts::TAU;
+    let bearing = f64::from(fast_atan2(dy as f32, dx as f32));
+    let turn = if bearing < 0.0 {
+        bearing + TAU
+    } else {
+        bearing
+    };
     // `as` truncates, which is `floor` here (`scaled` >= 0) without its libm call.
-    let scaled = bearing / TAU * CLEARING_BINS as f64;
+    let scaled = turn / TAU * CLEARING_BINS as f64;
     let bin = scaled as usize;
     let within = scaled - bin as f64;
     if !(CLEARING_BIN_MARGIN..=1.0 - CLEARING_BIN_MARGIN).contains(&within) {
@@ -270,28 +262,11 @@ fn clearing_bin_exact(dx: f64, dy: f64) -> usize {
     ((turn / std::f64::consts::TAU * CLEARING_BINS as f64) as usize).min(CLEARING_BINS - 1)
 }
 
-/// Within this fraction of a bin of its edge [`clearing_bin`] asks `atan2`: 1.7e-6 rad, over a
-/// hundred times [`atan_unit`]'s largest error (1.4e-8 rad in the test
-/// `atan_unit_is_within_its_error_bound`) plus the few ulps of the steps after it.
-const CLEARING_BIN_MARGIN: f64 = 1e-4;
-
-/// `atan(t)` for `t` in `[0, 1]`, within 2e-8 rad: Abramowitz & Stegun 4.4.49, an odd polynomial
-/// of degree 17.
-fn atan_unit(t: f64) -> f64 {
-    const C: [f64; 8] = [
-        -0.333_331_452_8,
-        0.199_935_508_5,
-        -0.142_088_994_4,
-        0.106_562_639_3,
-        -0.075_289_640_0,
-        0.042_909_613_8,
-        -0.016_165_736_7,
-        0.002_866_225_7,
-    ];
-    let s = t * t;
-    let p = C.iter().rev().fold(0.0, |p, &c| p * s + c);
-    t + t * s * p
-}
+/// Within this fraction of a bin of its edge [`clearing_bin`] asks `atan2`: four times
+/// [`FAST_ATAN2_MAX_ERROR_RAD`] (6e-5 rad), which covers the f32 rounding of the beam's
+/// direction (about 1e-7 rad) besides.
+const CLEARING_BIN_MARGIN: f64 =
+    4.0 * FAST_ATAN2_MAX_ERROR_RAD as f64 * CLEARING_BINS as f64 / std::f64::consts::TAU;
 
 /// `true` when the segment `a`–`b` crosses no occupied cell of `grid` (outside it counts as
 /// occupied) between the occupied runs at its ends.
@@ -313,17 +288,6 @@ mod tests {
     use super::*;
     use nalgebra::Translation3;
     use proptest::prelude::*;
-
-    #[test]
-    fn atan_unit_is_within_its_error_bound() {
-        let worst = (0..=1_000_000)
-            .map(|k| {
-                let t = f64::from(k) / 1e6;
-                (atan_unit(t) - t.atan()).abs()
-            })
-            .fold(0.0, f64::max);
-        assert!(worst < 2e-8, "{worst:e}");
-    }
 
     /// Directions on and next to every bin edge, the axes and the diagonals, at several ranges.
     #[test]
