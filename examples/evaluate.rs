@@ -64,6 +64,8 @@ struct Args {
     shield: common::ShieldArgs,
     #[command(flatten)]
     guide: common::GuideArgs,
+    #[command(flatten)]
+    image: common::ImageArgs,
     /// A TOML file holding one gas field (`gasnav_task::PlumeModelConfig`, the `[plume]` table of
     /// a task.toml, e.g. `model = "grid"` with `[solver]` `wind_mps = [0.1, 0.0]`) used in every
     /// preset instead of the paper's Gaussian (Table III only; not in the paper).
@@ -213,6 +215,7 @@ fn main() -> Result<()> {
         }
         args.shield.apply(&mut config);
         args.guide.apply(&mut config);
+        args.image.apply(&mut config);
         let mut row = Vec::new();
         for method in &methods {
             bar.set_message(format!("{} {method}", preset.name));

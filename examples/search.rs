@@ -60,6 +60,8 @@ struct Args {
     shield: common::ShieldArgs,
     #[command(flatten)]
     guide: common::GuideArgs,
+    #[command(flatten)]
+    image: common::ImageArgs,
     /// Sample the trained policy's actions from its distribution (seeded per episode) instead
     /// of taking the likeliest (`sac`, `raw`; the tables in docs/results.md say which they use).
     #[arg(long)]
@@ -104,6 +106,7 @@ fn main() -> Result<()> {
     }
     args.shield.apply(&mut config);
     args.guide.apply(&mut config);
+    args.image.apply(&mut config);
     let (method, checkpoint) = match common::base_method(&args.method) {
         // The shipped policy (or the one `--checkpoint` names) behind the safety shield: the
         // shield ends the policy's collisions and raises its success rate in every Table III

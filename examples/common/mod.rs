@@ -261,9 +261,11 @@ pub(crate) fn with_policy_inputs(mut config: TaskConfig, dir: Option<&Path>) -> 
         .collect::<Result<Vec<_>>>()?;
     // An ensemble that names its own expert replaces its members' experts (and their
     // schedules), so only the rest of what they read must agree. Path guidance is chosen where
-    // the policy runs (`--path-guidance-m`), whatever its members were trained with.
+    // the policy runs (`--path-guidance-m`), whatever its members were trained with, and so is
+    // E's view of low obstacles (`--low-obstacle-height-m`).
     let read = |x: &Option<(ImageConfig, TaskGuidanceConfig)>| {
-        x.clone().map(|(image, mut guidance)| {
+        x.clone().map(|(mut image, mut guidance)| {
+            image.low_obstacle_height_m = 0.0;
             guidance.path_inflation_m = 0.0;
             if let Some(expert) = &deployed {
                 guidance.expert = *expert;
@@ -283,7 +285,10 @@ pub(crate) fn with_policy_inputs(mut config: TaskConfig, dir: Option<&Path>) -> 
         );
     }
     if let Some(Some((image, guidance))) = inputs.into_iter().next() {
-        config.image = image;
+        config.image = ImageConfig {
+            low_obstacle_height_m: config.image.low_obstacle_height_m,
+            ..image
+        };
         if guidance.mode.uses_expert() && config.guidance.mode.uses_expert() {
             config.guidance.mode = guidance.mode;
             config.guidance.expert = guidance.expert;
@@ -472,6 +477,27 @@ impl GuideArgs {
     pub(crate) fn apply(&self, config: &mut TaskConfig) {
         let guidance = &mut config.guidance;
         guidance.path_inflation_m = self.path_guidance_m.unwrap_or(guidance.path_inflation_m);
+    }
+}
+
+/// What E shows, on the command line (`gasnav_task::ImageConfig`; unset flags keep the task's).
+/// Chosen where a policy runs, whatever its members were trained with.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub(crate) struct ImageArgs {
+    /// E shows every obstacle lower than this as if it were this tall, m (not in the paper;
+    /// default 0: off, the paper's E). The learnt policies were trained among the paper's 0.3 m
+    /// boxes; 0.3 shows them lower boxes as such boxes. Only the policy's E changes.
+    #[arg(long)]
+    low_obstacle_height_m: Option<f64>,
+}
+
+impl ImageArgs {
+    /// Sets the given flags in `config`.
+    pub(crate) fn apply(&self, config: &mut TaskConfig) {
+        let image = &mut config.image;
+        image.low_obstacle_height_m = self
+            .low_obstacle_height_m
+            .unwrap_or(image.low_obstacle_height_m);
     }
 }
 

@@ -6,6 +6,9 @@
 //!   per ring and azimuth column, [`OrganizedScanGeometry`]), without per-point trigonometry.
 //! - [`OrganizedRangeEncoder`]: the same again with the beam-to-pixel plan of one fixed scan
 //!   geometry built once (bit-identical, the fastest path for a simulator or a fixed driver).
+//! - [`LowObstacleExtrusion`]: an organised scan in which every obstacle lower than a set height
+//!   returns as if it were that tall (not in the paper; what E shows a policy trained among the
+//!   paper's boxes).
 //! - [`GuidanceEncoder`]: robot pose + local goal to the guidance image K (Eq. 6–8).
 //! - [`ConcentrationImageEncoder`]: ring concentration samples to an image (the "Raw Data" baseline).
 //! - [`FrameEncoder`]: E and K as one two-channel frame.
@@ -20,6 +23,7 @@ mod angle;
 mod band;
 mod concentration;
 mod error;
+mod extrude;
 mod frame;
 mod guidance;
 mod organized;
@@ -34,6 +38,7 @@ pub use concentration::{
     RING_RANGE_RELATIVE_FLOOR,
 };
 pub use error::{EncodeError, Result};
+pub use extrude::{LowObstacleExtrusion, SAME_SURFACE_TOLERANCE_M};
 pub use frame::FrameEncoder;
 pub use guidance::{GuidanceConfig, GuidanceEncoder, GuidanceInfo};
 pub use organized::{MAX_ORGANIZED_CHANNELS, OrganizedScanGeometry};

@@ -231,6 +231,15 @@ pub struct ImageConfig {
     /// lowest row of E at their azimuth with their range, where nearer than what the beam saw
     /// ([`RangeImageEncoder::mark_lowest_row`](gasnav_encode::RangeImageEncoder::mark_lowest_row)).
     pub low_memory_s: f64,
+    /// E shows every obstacle lower than this as if it were this tall, m (0 = off, the paper's
+    /// E). Not in the paper: the learnt policies were trained among the paper's 0.3 m boxes and
+    /// drive into boxes lower than the LiDAR, whose rings mostly pass over them. With this, in
+    /// each azimuth column the nearest return above the floor band (`vfh.band_min_m`) and below
+    /// this height is extruded into a face from the floor to this height
+    /// ([`LowObstacleExtrusion`](gasnav_encode::LowObstacleExtrusion)); obstacles at least this
+    /// tall leave E bit for bit as it was. Only E changes: the shield, Tradition and path
+    /// guidance read the scan as delivered.
+    pub low_obstacle_height_m: f64,
 }
 
 impl Default for ImageConfig {
@@ -248,6 +257,7 @@ impl Default for ImageConfig {
             concentration: ConcentrationImageConfig::default(),
             history: 3,
             low_memory_s: 0.0,
+            low_obstacle_height_m: 0.0,
         }
     }
 }
@@ -519,6 +529,13 @@ impl TaskConfig {
             return Err(invalid(
                 "image.low_memory_s",
                 "must be finite and non-negative",
+            ));
+        }
+        let h = self.image.low_obstacle_height_m;
+        if !(h.is_finite() && (h == 0.0 || h > self.vfh.band_min_m)) {
+            return Err(invalid(
+                "image.low_obstacle_height_m",
+                "must be 0 (off) or finite and above vfh.band_min_m",
             ));
         }
         self.reward.validate().map_err(|e| invalid("reward", e))?;

@@ -17,8 +17,9 @@
 //!    proposed at every reset. Navigation-only and Raw Data modes use the source as the goal,
 //!    and so does the reward with `guidance.reward_goal = "source"`;
 //! 7. the LiDAR scans (16 x 1800 beams by default) and the frame is encoded: channel 0 the
-//!    range image E (from the scan's organised ranges; with `image.low_memory_s`, what
-//!    dropped below the lowest beam marked in its lowest row), channel 1 the guidance image K
+//!    range image E (from the scan's organised ranges; with `image.low_obstacle_height_m`,
+//!    obstacles lower than that shown as that tall; with `image.low_memory_s`, what dropped
+//!    below the lowest beam marked in its lowest row), channel 1 the guidance image K
 //!    of the new goal (with `guidance.path_inflation_m`, of a waypoint round the boxes seen
 //!    so far where they block the straight way: `path_guide.rs`; Raw Data mode: the
 //!    raw-concentration image; expert-and-raw mode: K, and the raw-concentration image as
@@ -39,8 +40,8 @@ use crate::metrics::{EpisodeOutcome, EpisodeSummary};
 use crate::path_guide::PathGuide;
 use crate::seeds::{Component, EVALUATION_SEED_BIT, component_rng, component_seed};
 use gasnav_encode::{
-    ConcentrationImageEncoder, GuidanceEncoder, OrganizedRangeEncoder, OrganizedScanGeometry,
-    RangeImageEncoder,
+    ConcentrationImageEncoder, GuidanceEncoder, LowObstacleExtrusion, OrganizedRangeEncoder,
+    OrganizedScanGeometry, RangeImageEncoder,
 };
 use gasnav_expert::{Expert, GasObservation, RingSample, SearchArea};
 use gasnav_plume::{
@@ -165,6 +166,9 @@ pub struct GasSearchEnv {
     escape: Option<EscapeCheck>,
     /// Marks what dropped below the lowest beam in E (`None` when `image.low_memory_s` is 0).
     low_memory: Option<LowPointMemory>,
+    /// E's view of low obstacles as tall ones and the scan it rewrites into (`None` when
+    /// `image.low_obstacle_height_m` is 0).
+    extrusion: Option<(LowObstacleExtrusion, Vec<f32>)>,
     /// Path guidance's seen occupancy (`None` when `guidance.path_inflation_m` is 0).
     path_guide: Option<PathGuide>,
     episode: Option<Episode>,
@@ -224,6 +228,18 @@ impl GasSearchEnv {
             azimuth_start_rad: -std::f64::consts::PI,
         };
         let range = OrganizedRangeEncoder::new(&range, &geometry)?;
+        let extrusion = match config.image.low_obstacle_height_m {
+            0.0 => None,
+            height_m => Some((
+                LowObstacleExtrusion::new(
+                    &geometry,
+                    robot.lidar_height_m(),
+                    config.vfh.band_min_m,
+                    height_m,
+                )?,
+                vec![0.0; geometry.beams()],
+            )),
+        };
         let guidance = GuidanceEncoder::new(config.image.guidance.clone(), &config.image.range)?;
         let concentration_image = ConcentrationImageEncoder::new(
             config.image.concentration.clone(),
@@ -265,6 +281,7 @@ impl GasSearchEnv {
             seed_role: SeedRole::Any,
             escape,
             low_memory,
+            extrusion,
             path_guide,
             episode: None,
             caster: FastCaster::new(),
@@ -509,7 +526,15 @@ impl GasSearchEnv {
         let mode = self.config.guidance.mode;
         let n = self.range.image_len();
         let (e, rest) = self.frame.split_at_mut(n);
-        self.range.encode(self.scan.ranges_m(), e)?;
+        match self.extrusion.as_mut() {
+            Some((extrusion, ranges)) => {
+                extrusion.apply(self.scan.ranges_m(), ranges)?;
+                self.range.encode(ranges, e)?;
+            }
+            None => {
+                self.range.encode(self.scan.ranges_m(), e)?;
+            }
+        }
         if let Some(memory) = self.low_memory.as_mut() {
             memory.mark(
                 &self.info,
@@ -856,6 +881,165 @@ mod tests {
             }
         }
         assert!(lower > 0, "no remembered low point was marked");
+    }
+
+    /// With `image.low_obstacle_height_m` = 0.3 m, rooms of the paper's 0.3 m boxes, movers and
+    /// walls (S_r, S_d) give E bit for bit as without it, and so the same episodes.
+    #[test]
+    fn low_obstacle_extrusion_leaves_rooms_of_the_paper_boxes_bit_for_bit() {
+        for preset in ["sr-4x4-30", "sd-4x4-10"] {
+            let paper = preset_config(preset).unwrap();
+            let mut extruded = paper.clone();
+            extruded.image.low_obstacle_height_m = 0.3;
+            let (mut a, mut b) = (
+                GasSearchEnv::new(paper).unwrap(),
+                GasSearchEnv::new(extruded).unwrap(),
+            );
+            for seed in 0..4 {
+                a.reset(seed).unwrap();
+                b.reset(seed).unwrap();
+                for t in 0..40 {
+                    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(
+                        bits(a.frame()),
+                        bits(b.frame()),
+                        "{preset} seed {seed} step {t}"
+                    );
+                    let action = [0, 0, 1, 0, 2][t % 5];
+                    let (sa, sb) = (a.step(action).unwrap(), b.step(action).unwrap());
+                    assert_eq!(sa.reward.to_bits(), sb.reward.to_bits());
+                    if sa.done() {
+                        break;
+                    }
+                }
+            }
+        }
+    }
+
+    /// A box lower than the LiDAR, extruded, scans as the same box 0.3 m tall would, through
+    /// the simulator's own caster; where no box is, the scan is the delivered one.
+    #[test]
+    fn a_low_box_extruded_scans_as_the_paper_box() {
+        use gasnav_sim::{Obstacle, ObstacleKind, Room};
+        use rand::SeedableRng;
+        let config = preset_config("sr-4x4-10").unwrap();
+        let robot = RobotModel::burger().unwrap();
+        let geometry = OrganizedScanGeometry {
+            channels: config.lidar.channels,
+            columns: config.lidar.columns,
+            min_elevation_rad: config.lidar.min_elevation_rad,
+            max_elevation_rad: config.lidar.max_elevation_rad,
+            azimuth_start_rad: -std::f64::consts::PI,
+        };
+        let mut extrusion = LowObstacleExtrusion::new(
+            &geometry,
+            robot.lidar_height_m(),
+            config.vfh.band_min_m,
+            0.3,
+        )
+        .unwrap();
+        let room = Room::new(4.0, 4.0, 2.5).unwrap();
+        let pose = Pose2::new(1.0, 2.0, 0.3);
+        let map_from_velodyne = pose.to_isometry3() * robot.lidar_mount;
+        let scan_of = |height_m: f64| {
+            let boxes = [
+                (Pose2::new(1.7, 2.1, 0.4), 0.3, 0.2),
+                (Pose2::new(0.4, 1.1, 0.0), 0.4, 0.25),
+                (Pose2::new(2.6, 2.9, 1.0), 0.2, 0.2),
+            ]
+            .map(|(p, sx, sy)| {
+                Obstacle::new_box(ObstacleKind::CardboardBox, p, sx, sy, height_m).unwrap()
+            });
+            let mut scan = LidarScan::new(&config.lidar).unwrap();
+            let mut rng = ChaCha8Rng::seed_from_u64(1);
+            scan_with(
+                &mut FastCaster::new(),
+                &room,
+                &boxes,
+                &map_from_velodyne,
+                &mut scan,
+                &mut rng,
+            )
+            .unwrap();
+            scan.ranges_m().to_vec()
+        };
+        let tall = scan_of(0.3);
+        let mut unchanged = vec![0.0; tall.len()];
+        assert_eq!(extrusion.apply(&tall, &mut unchanged).unwrap(), 0);
+        for low_m in [0.1, 0.15, 0.2] {
+            let low = scan_of(low_m);
+            let mut out = vec![0.0; low.len()];
+            let replaced = extrusion.apply(&low, &mut out).unwrap();
+            let differ = low
+                .iter()
+                .zip(&tall)
+                .filter(|(l, t)| l.to_bits() != t.to_bits());
+            assert!(
+                replaced > 0 && replaced <= differ.count(),
+                "{low_m}: {replaced}"
+            );
+            let mismatched = out
+                .iter()
+                .zip(&tall)
+                .filter(|&(&o, &t)| (o - t).abs() > 1e-4 * t.max(1.0))
+                .count();
+            // The nearest box face a ring meets on the low box may lie a hair behind the tall
+            // box's (a ring coming down on the top): allow one beam in a thousand.
+            assert!(
+                mismatched * 1000 <= out.len(),
+                "{low_m}: {mismatched} beams differ"
+            );
+        }
+    }
+
+    /// With `image.low_obstacle_height_m`, E changes only nearer, and the rest of the frame
+    /// and the episode are the same; driving straight through S_c changes some pixels.
+    #[test]
+    fn low_obstacle_extrusion_changes_only_e_and_only_nearer() {
+        let paper = preset_config("sc-4x4-30").unwrap();
+        let mut extruded = paper.clone();
+        extruded.image.low_obstacle_height_m = 0.3;
+        let n = paper.image.range.rows * paper.image.range.columns;
+        let (mut a, mut b) = (
+            GasSearchEnv::new(paper).unwrap(),
+            GasSearchEnv::new(extruded).unwrap(),
+        );
+        let mut nearer = 0;
+        for seed in 0..6 {
+            a.reset(seed).unwrap();
+            b.reset(seed).unwrap();
+            for t in 0..60 {
+                for (i, (&x, &y)) in a.frame().iter().zip(b.frame()).enumerate() {
+                    if i < n {
+                        assert!(y <= x, "seed {seed} step {t} pixel {i}: {y} > {x}");
+                        nearer += usize::from(y < x);
+                    } else {
+                        assert_eq!(x.to_bits(), y.to_bits(), "seed {seed} step {t} value {i}");
+                    }
+                }
+                let (sa, sb) = (a.step(0).unwrap(), b.step(0).unwrap());
+                assert_eq!(sa.reward.to_bits(), sb.reward.to_bits());
+                if sa.done() {
+                    break;
+                }
+            }
+        }
+        assert!(nearer > 0, "no low box was extruded");
+    }
+
+    #[test]
+    fn low_obstacle_height_must_be_off_or_above_the_floor_band() {
+        for h in [-0.1, 0.02, f64::NAN, f64::INFINITY] {
+            let mut config = preset_config("sc-4x4-30").unwrap();
+            config.image.low_obstacle_height_m = h;
+            assert!(
+                matches!(
+                    GasSearchEnv::new(config),
+                    Err(TaskError::InvalidConfig { field, .. }) if field == "image.low_obstacle_height_m"
+                ),
+                "{h}"
+            );
+        }
     }
 
     /// Path guidance changes K alone, and only where it shows a waypoint instead of the goal;
