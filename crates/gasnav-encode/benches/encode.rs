@@ -1,5 +1,5 @@
 //! Encoding a full 16 x 1800 VLP-16 scan into E (M = 360 and M = 1800) from points and from the
-//! organised ranges, and K.
+//! organised ranges, and K; the low-obstacle extrusion of such a scan.
 
 #![allow(
     clippy::unwrap_used,
@@ -11,8 +11,8 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use gasnav_encode::{
-    GuidanceConfig, GuidanceEncoder, OrganizedRangeEncoder, OrganizedScanGeometry,
-    RangeImageConfig, RangeImageEncoder,
+    GuidanceConfig, GuidanceEncoder, LowObstacleExtrusion, OrganizedRangeEncoder,
+    OrganizedScanGeometry, RangeImageConfig, RangeImageEncoder,
 };
 use nalgebra::{Point2, Point3};
 use rand::{Rng, SeedableRng};
@@ -71,6 +71,16 @@ fn bench(c: &mut Criterion) {
         let mut plan = OrganizedRangeEncoder::new(&enc, &geometry).unwrap();
         c.bench_function(&format!("range_image_16x1800_planned_M{columns}"), |b| {
             b.iter(|| plan.encode(black_box(&ranges), &mut image).unwrap())
+        });
+    }
+    // Random ranges put a low return in almost every column: the transform's most work.
+    for columns in [360, 1800] {
+        let geometry = OrganizedScanGeometry::vlp16(columns);
+        let ranges = &ranges[..geometry.beams()];
+        let mut extrusion = LowObstacleExtrusion::new(&geometry, 0.18, 0.05, 0.3).unwrap();
+        let mut out = vec![0.0; geometry.beams()];
+        c.bench_function(&format!("low_obstacle_extrusion_16x{columns}"), |b| {
+            b.iter(|| extrusion.apply(black_box(ranges), &mut out).unwrap())
         });
     }
     let enc = GuidanceEncoder::new(
