@@ -131,16 +131,18 @@ impl LowObstacleExtrusion {
         }
         out.copy_from_slice(ranges_m);
         let columns = self.geometry.columns;
-        // The horizontal distance of each column's nearest low return.
+        // The horizontal distance of each column's nearest low return. Both passes are
+        // branch-free (`&` on bools, selects) so they vectorise.
         self.nearest.clear();
         self.nearest.resize(columns, f32::INFINITY);
         for ((row, &sin), &cos) in ranges_m.chunks_exact(columns).zip(&self.sin).zip(&self.cos) {
             for (nearest, &r) in self.nearest.iter_mut().zip(row) {
                 // NaN and infinite ranges fail the finiteness test: no return.
                 let z = self.sensor_height_m + r * sin;
-                if r.is_finite() && r > 0.0 && z > self.floor_margin_m && z < self.height_m {
-                    *nearest = nearest.min(r * cos);
-                }
+                let low =
+                    r.is_finite() & (r > 0.0) & (z > self.floor_margin_m) & (z < self.height_m);
+                let d = if low { r * cos } else { f32::INFINITY };
+                *nearest = if d < *nearest { d } else { *nearest };
             }
         }
         let mut replaced = 0;
@@ -148,15 +150,13 @@ impl LowObstacleExtrusion {
             for (beam, &nearest) in row.iter_mut().zip(&self.nearest) {
                 // Columns without a low return have `nearest` = inf and fail the band test.
                 let z = self.sensor_height_m + nearest * tan;
-                if !(0.0..=self.height_m).contains(&z) {
-                    continue;
-                }
                 let face = nearest / cos;
                 // A missing return (NaN or infinite) is replaced too.
-                if beam.is_nan() || *beam - face > SAME_SURFACE_TOLERANCE_M {
-                    *beam = face;
-                    replaced += 1;
-                }
+                let replace = (z >= 0.0)
+                    & (z <= self.height_m)
+                    & (beam.is_nan() | (*beam - face > SAME_SURFACE_TOLERANCE_M));
+                *beam = if replace { face } else { *beam };
+                replaced += usize::from(replace);
             }
         }
         Ok(replaced)
