@@ -244,7 +244,8 @@ pub(crate) fn method_config(
 /// and the raw-concentration image) and the expert behind K (`guidance.expert` and its
 /// schedule; an ensemble's [`deployment_expert`] replaces the members' own, with its own
 /// schedule). A policy must see the images it was trained to read, whatever the scene; callers
-/// that override the expert do so afterwards.
+/// that override the expert do so afterwards. Path guidance and E's view of low obstacles
+/// (`image.low_obstacle_height_m`) stay `config`'s: they are chosen where the policy runs.
 ///
 /// For an ensemble the inputs are its first member's, and every member must have been trained
 /// on the same ones (the same `task.toml` images and guidance, or none; with the ensemble's own

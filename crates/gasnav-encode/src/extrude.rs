@@ -103,14 +103,9 @@ impl LowObstacleExtrusion {
         &self.geometry
     }
 
-    /// The height every lower obstacle is shown at, m.
-    #[must_use]
-    pub fn height_m(&self) -> f64 {
-        f64::from(self.height_m)
-    }
-
     /// Writes `ranges_m` (one range per beam, `[channel][column]`, NaN or infinite for no
-    /// return) into `out` with every low obstacle extruded to [`height_m`](Self::height_m).
+    /// return) into `out` with every low obstacle extruded to the height given to
+    /// [`new`](Self::new).
     /// Returns how many beams it replaced.
     ///
     /// # Errors
