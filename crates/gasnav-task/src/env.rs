@@ -845,6 +845,41 @@ mod tests {
         }
     }
 
+    /// Drives `paper` and `variant` side by side through `seeds`, `actions` cycled for up to
+    /// `steps` steps each, and hands `check` the seed, the step and both frames before every
+    /// step; the two must earn the same rewards and end together.
+    fn drive_pair(
+        paper: TaskConfig,
+        variant: TaskConfig,
+        seeds: std::ops::Range<u64>,
+        steps: usize,
+        actions: &[usize],
+        mut check: impl FnMut(u64, usize, &[f32], &[f32]),
+    ) {
+        let (mut a, mut b) = (
+            GasSearchEnv::new(paper).unwrap(),
+            GasSearchEnv::new(variant).unwrap(),
+        );
+        for seed in seeds {
+            a.reset(seed).unwrap();
+            b.reset(seed).unwrap();
+            for t in 0..steps {
+                check(seed, t, a.frame(), b.frame());
+                let action = actions[t % actions.len()];
+                let (sa, sb) = (a.step(action).unwrap(), b.step(action).unwrap());
+                assert_eq!(
+                    sa.reward.to_bits(),
+                    sb.reward.to_bits(),
+                    "seed {seed} step {t}"
+                );
+                assert_eq!(sa.done(), sb.done(), "seed {seed} step {t}");
+                if sa.done() {
+                    break;
+                }
+            }
+        }
+    }
+
     /// With `image.low_memory_s`, E differs from the paper's only in its lowest row, and only
     /// where a remembered low point is nearer; the rest of the frame and the episode are the
     /// same. Driving straight at the boxes of S_c (some lower than the LiDAR) marks some.
@@ -854,32 +889,17 @@ mod tests {
         let mut marked = paper.clone();
         marked.image.low_memory_s = 10.0;
         let columns = paper.image.range.columns;
-        let (mut a, mut b) = (
-            GasSearchEnv::new(paper).unwrap(),
-            GasSearchEnv::new(marked).unwrap(),
-        );
         let mut lower = 0;
-        for seed in 0..6 {
-            a.reset(seed).unwrap();
-            b.reset(seed).unwrap();
-            for t in 0..60 {
-                let (fa, fb) = (a.frame(), b.frame());
-                for (i, (&x, &y)) in fa.iter().zip(fb).enumerate() {
-                    if i < columns {
-                        assert!(y <= x, "seed {seed} step {t} pixel {i}: {y} > {x}");
-                        lower += usize::from(y < x);
-                    } else {
-                        assert_eq!(x.to_bits(), y.to_bits(), "seed {seed} step {t} value {i}");
-                    }
-                }
-                let (sa, sb) = (a.step(0).unwrap(), b.step(0).unwrap());
-                assert_eq!(sa.reward.to_bits(), sb.reward.to_bits());
-                assert_eq!(sa.done(), sb.done());
-                if sa.done() {
-                    break;
+        drive_pair(paper, marked, 0..6, 60, &[0], |seed, t, fa, fb| {
+            for (i, (&x, &y)) in fa.iter().zip(fb).enumerate() {
+                if i < columns {
+                    assert!(y <= x, "seed {seed} step {t} pixel {i}: {y} > {x}");
+                    lower += usize::from(y < x);
+                } else {
+                    assert_eq!(x.to_bits(), y.to_bits(), "seed {seed} step {t} value {i}");
                 }
             }
-        }
+        });
         assert!(lower > 0, "no remembered low point was marked");
     }
 
@@ -891,28 +911,17 @@ mod tests {
             let paper = preset_config(preset).unwrap();
             let mut extruded = paper.clone();
             extruded.image.low_obstacle_height_m = 0.3;
-            let (mut a, mut b) = (
-                GasSearchEnv::new(paper).unwrap(),
-                GasSearchEnv::new(extruded).unwrap(),
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            drive_pair(
+                paper,
+                extruded,
+                0..4,
+                40,
+                &[0, 0, 1, 0, 2],
+                |seed, t, fa, fb| {
+                    assert_eq!(bits(fa), bits(fb), "{preset} seed {seed} step {t}");
+                },
             );
-            for seed in 0..4 {
-                a.reset(seed).unwrap();
-                b.reset(seed).unwrap();
-                for t in 0..40 {
-                    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                    assert_eq!(
-                        bits(a.frame()),
-                        bits(b.frame()),
-                        "{preset} seed {seed} step {t}"
-                    );
-                    let action = [0, 0, 1, 0, 2][t % 5];
-                    let (sa, sb) = (a.step(action).unwrap(), b.step(action).unwrap());
-                    assert_eq!(sa.reward.to_bits(), sb.reward.to_bits());
-                    if sa.done() {
-                        break;
-                    }
-                }
-            }
         }
     }
 
@@ -924,15 +933,9 @@ mod tests {
         use rand::SeedableRng;
         let config = preset_config("sr-4x4-10").unwrap();
         let robot = RobotModel::burger().unwrap();
-        let geometry = OrganizedScanGeometry {
-            channels: config.lidar.channels,
-            columns: config.lidar.columns,
-            min_elevation_rad: config.lidar.min_elevation_rad,
-            max_elevation_rad: config.lidar.max_elevation_rad,
-            azimuth_start_rad: -std::f64::consts::PI,
-        };
+        let env = GasSearchEnv::new(config.clone()).unwrap();
         let mut extrusion = LowObstacleExtrusion::new(
-            &geometry,
+            env.range.geometry(),
             robot.lidar_height_m(),
             config.vfh.band_min_m,
             0.3,
@@ -1000,30 +1003,17 @@ mod tests {
         let mut extruded = paper.clone();
         extruded.image.low_obstacle_height_m = 0.3;
         let n = paper.image.range.rows * paper.image.range.columns;
-        let (mut a, mut b) = (
-            GasSearchEnv::new(paper).unwrap(),
-            GasSearchEnv::new(extruded).unwrap(),
-        );
         let mut nearer = 0;
-        for seed in 0..6 {
-            a.reset(seed).unwrap();
-            b.reset(seed).unwrap();
-            for t in 0..60 {
-                for (i, (&x, &y)) in a.frame().iter().zip(b.frame()).enumerate() {
-                    if i < n {
-                        assert!(y <= x, "seed {seed} step {t} pixel {i}: {y} > {x}");
-                        nearer += usize::from(y < x);
-                    } else {
-                        assert_eq!(x.to_bits(), y.to_bits(), "seed {seed} step {t} value {i}");
-                    }
-                }
-                let (sa, sb) = (a.step(0).unwrap(), b.step(0).unwrap());
-                assert_eq!(sa.reward.to_bits(), sb.reward.to_bits());
-                if sa.done() {
-                    break;
+        drive_pair(paper, extruded, 0..6, 60, &[0], |seed, t, fa, fb| {
+            for (i, (&x, &y)) in fa.iter().zip(fb).enumerate() {
+                if i < n {
+                    assert!(y <= x, "seed {seed} step {t} pixel {i}: {y} > {x}");
+                    nearer += usize::from(y < x);
+                } else {
+                    assert_eq!(x.to_bits(), y.to_bits(), "seed {seed} step {t} value {i}");
                 }
             }
-        }
+        });
         assert!(nearer > 0, "no low box was extruded");
     }
 
