@@ -880,6 +880,26 @@ mod tests {
         }
     }
 
+    /// Asserts that `variant`'s frame differs from `paper`'s only in its first `changeable`
+    /// values and there only nearer; returns how many are nearer.
+    fn nearer_only_in_first(
+        changeable: usize,
+        (seed, t): (u64, usize),
+        paper: &[f32],
+        variant: &[f32],
+    ) -> usize {
+        let mut nearer = 0;
+        for (i, (&x, &y)) in paper.iter().zip(variant).enumerate() {
+            if i < changeable {
+                assert!(y <= x, "seed {seed} step {t} pixel {i}: {y} > {x}");
+                nearer += usize::from(y < x);
+            } else {
+                assert_eq!(x.to_bits(), y.to_bits(), "seed {seed} step {t} value {i}");
+            }
+        }
+        nearer
+    }
+
     /// With `image.low_memory_s`, E differs from the paper's only in its lowest row, and only
     /// where a remembered low point is nearer; the rest of the frame and the episode are the
     /// same. Driving straight at the boxes of S_c (some lower than the LiDAR) marks some.
@@ -891,14 +911,7 @@ mod tests {
         let columns = paper.image.range.columns;
         let mut lower = 0;
         drive_pair(paper, marked, 0..6, 60, &[0], |seed, t, fa, fb| {
-            for (i, (&x, &y)) in fa.iter().zip(fb).enumerate() {
-                if i < columns {
-                    assert!(y <= x, "seed {seed} step {t} pixel {i}: {y} > {x}");
-                    lower += usize::from(y < x);
-                } else {
-                    assert_eq!(x.to_bits(), y.to_bits(), "seed {seed} step {t} value {i}");
-                }
-            }
+            lower += nearer_only_in_first(columns, (seed, t), fa, fb);
         });
         assert!(lower > 0, "no remembered low point was marked");
     }
@@ -1005,14 +1018,7 @@ mod tests {
         let n = paper.image.range.rows * paper.image.range.columns;
         let mut nearer = 0;
         drive_pair(paper, extruded, 0..6, 60, &[0], |seed, t, fa, fb| {
-            for (i, (&x, &y)) in fa.iter().zip(fb).enumerate() {
-                if i < n {
-                    assert!(y <= x, "seed {seed} step {t} pixel {i}: {y} > {x}");
-                    nearer += usize::from(y < x);
-                } else {
-                    assert_eq!(x.to_bits(), y.to_bits(), "seed {seed} step {t} value {i}");
-                }
-            }
+            nearer += nearer_only_in_first(n, (seed, t), fa, fb);
         });
         assert!(nearer > 0, "no low box was extruded");
     }
