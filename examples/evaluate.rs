@@ -66,6 +66,8 @@ struct Args {
     guide: common::GuideArgs,
     #[command(flatten)]
     image: common::ImageArgs,
+    #[command(flatten)]
+    vote: common::VoteArgs,
     /// A TOML file holding one gas field (`gasnav_task::PlumeModelConfig`, the `[plume]` table of
     /// a task.toml, e.g. `model = "grid"` with `[solver]` `wind_mps = [0.1, 0.0]`) used in every
     /// preset instead of the paper's Gaussian (Table III only; not in the paper).
@@ -239,12 +241,17 @@ fn main() -> Result<()> {
             let result = evaluate(
                 &cell_config,
                 || {
-                    common::make_policy(method, &cell_config, cell_checkpoint, selection).map_err(
-                        |e| gasnav::task::TaskError::Policy {
-                            policy: method.clone(),
-                            reason: format!("{e:#}"),
-                        },
+                    common::make_policy(
+                        method,
+                        &cell_config,
+                        cell_checkpoint,
+                        selection,
+                        args.vote.vote(),
                     )
+                    .map_err(|e| gasnav::task::TaskError::Policy {
+                        policy: method.clone(),
+                        reason: format!("{e:#}"),
+                    })
                 },
                 &run,
                 &|_| bar.inc(1),

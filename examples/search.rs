@@ -62,6 +62,8 @@ struct Args {
     guide: common::GuideArgs,
     #[command(flatten)]
     image: common::ImageArgs,
+    #[command(flatten)]
+    vote: common::VoteArgs,
     /// Sample the trained policy's actions from its distribution (seeded per episode) instead
     /// of taking the likeliest (`sac`, `raw`; the tables in docs/results.md say which they use).
     #[arg(long)]
@@ -167,6 +169,7 @@ fn main() -> Result<()> {
         &config,
         checkpoint.as_deref(),
         common::selection(args.sample_actions),
+        args.vote.vote(),
     )?;
     common::say!(
         "method: {method}{}; preset: {}; guidance: {:?}{}{}",

@@ -206,12 +206,12 @@ fn main() -> Result<()> {
             let result = evaluate(
                 &config,
                 || {
-                    common::make_policy(&args.method, &config, Some(dir), selection).map_err(|e| {
-                        gasnav::task::TaskError::Policy {
+                    common::make_policy(&args.method, &config, Some(dir), selection, None).map_err(
+                        |e| gasnav::task::TaskError::Policy {
                             policy: format!("{} ({})", args.method, dir.display()),
                             reason: format!("{e:#}"),
-                        }
-                    })
+                        },
+                    )
                 },
                 &run,
                 &|_| {},

@@ -8,8 +8,9 @@ use gasnav::record::{self, ConcentrationGrid, Event, EventKind, GasReadings, Ste
 use gasnav::sac::{ActionSelection, Environment, NetworkConfig, load_actor};
 use gasnav::sim::{Action, ObstacleShape, World};
 use gasnav::task::{
-    EpisodeOutcome, FootprintGuard, GasSearchEnv, GreedyPolicy, GuidanceMode, ImageConfig, Policy,
-    RandomPolicy, SacPolicy, Shielded, TaskConfig, TaskGuidanceConfig, TraditionPolicy,
+    EnsembleVote, EpisodeOutcome, FootprintGuard, GasSearchEnv, GreedyPolicy, GuidanceMode,
+    ImageConfig, Policy, RandomPolicy, SacPolicy, Shielded, TaskConfig, TaskGuidanceConfig,
+    TraditionPolicy,
 };
 use nalgebra::{Point2, Point3, Vector3};
 use std::path::{Path, PathBuf};
@@ -65,8 +66,9 @@ fn is_actor_dir(dir: &Path) -> bool {
 }
 
 /// The file that makes a policy directory an ensemble of actors (`SacPolicy::ensemble`):
-/// `members = ["../pooled-3m", ...]`, actor directories relative to the ensemble's own, and
-/// optionally an `[expert]` table, the expert behind K when the ensemble runs
+/// `members = ["../pooled-3m", ...]`, actor directories relative to the ensemble's own,
+/// optionally `vote = "mean"` or `"product"` (how the members' votes combine, `EnsembleVote`;
+/// default mean) and optionally an `[expert]` table, the expert behind K when the ensemble runs
 /// ([`deployment_expert`]).
 pub(crate) const ENSEMBLE_FILE: &str = "ensemble.toml";
 
@@ -76,6 +78,9 @@ pub(crate) const ENSEMBLE_FILE: &str = "ensemble.toml";
 struct EnsembleFile {
     /// The members' actor directories, relative to the ensemble's directory, in voting order.
     members: Vec<PathBuf>,
+    /// How the members' votes combine (default: their mean).
+    #[serde(default)]
+    vote: Option<EnsembleVote>,
     /// The expert behind K when the ensemble runs, instead of the one its members were trained
     /// with (their `task.toml`'s `[guidance.expert]`).
     #[serde(default)]
@@ -502,6 +507,23 @@ impl ImageArgs {
     }
 }
 
+/// How an ensemble's members' votes combine, on the command line.
+#[derive(clap::Args, Debug, Clone, Copy, Default)]
+pub(crate) struct VoteArgs {
+    /// How the actors of an ensemble (`sac`, `raw`) combine their action probabilities: `mean`
+    /// or `product` (a product of experts: an action one member rules out is held back;
+    /// not in the paper). Default: the ensemble's `ensemble.toml` `vote`, else mean.
+    #[arg(long)]
+    ensemble_vote: Option<EnsembleVote>,
+}
+
+impl VoteArgs {
+    /// The rule given on the command line, if any.
+    pub(crate) const fn vote(self) -> Option<EnsembleVote> {
+        self.ensemble_vote
+    }
+}
+
 /// Suffix of a method name that puts gasnav-task's swept-footprint safety shield
 /// ([`Shielded`]) between the policy and the robot, e.g. `sac+shield`.
 pub(crate) const SHIELD_SUFFIX: &str = "+shield";
@@ -523,15 +545,17 @@ pub(crate) const fn selection(sample: bool) -> ActionSelection {
 
 /// Builds the policy called `method` (`tradition`, `greedy`, `random`, or `sac` / `raw`, which
 /// load the actor from `checkpoint_dir`), behind the safety shield when the name ends in
-/// [`SHIELD_SUFFIX`].
+/// [`SHIELD_SUFFIX`]. An ensemble's votes combine by `vote`, else by its [`ENSEMBLE_FILE`]'s
+/// `vote`, else by their mean.
 pub(crate) fn make_policy(
     method: &str,
     config: &TaskConfig,
     checkpoint_dir: Option<&Path>,
     selection: ActionSelection,
+    vote: Option<EnsembleVote>,
 ) -> Result<Box<dyn Policy + Send>> {
     let base = base_method(method);
-    let policy = make_base_policy(base, config, checkpoint_dir, selection)?;
+    let policy = make_base_policy(base, config, checkpoint_dir, selection, vote)?;
     Ok(if base == method {
         policy
     } else {
@@ -547,6 +571,7 @@ fn make_base_policy(
     config: &TaskConfig,
     checkpoint_dir: Option<&Path>,
     selection: ActionSelection,
+    vote: Option<EnsembleVote>,
 ) -> Result<Box<dyn Policy + Send>> {
     Ok(match method {
         "tradition" => Box::new(TraditionPolicy::new(config.vfh.clone())?),
@@ -570,7 +595,11 @@ fn make_base_policy(
                         .with_context(|| format!("loading {}", path.display()))
                 })
                 .collect::<Result<Vec<_>>>()?;
-            Box::new(SacPolicy::ensemble(method, actors, selection)?)
+            let vote = match vote {
+                Some(v) => v,
+                None => ensemble_file(dir)?.and_then(|f| f.vote).unwrap_or_default(),
+            };
+            Box::new(SacPolicy::ensemble(method, actors, selection)?.with_vote(vote))
         }
         other => bail!(
             "unknown method `{other}` (tradition, greedy, random, sac, raw; any with `{SHIELD_SUFFIX}`)"

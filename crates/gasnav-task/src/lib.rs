@@ -58,7 +58,7 @@ pub use preset::{
     PAPER_NAVIGATION, PAPER_OURS, PAPER_TRADITION, PRESETS, PaperCell, Preset, TableMode,
     preset_config,
 };
-pub use sac_policy::SacPolicy;
+pub use sac_policy::{EnsembleVote, SacPolicy};
 pub use scan_memory::{
     MAX_EVADE_PLAN_STEPS, MOVER_CLUSTER_M, MOVER_CLUSTER_POINTS, MOVER_CLUSTER_SPEED_M_S,
     MOVER_MIN_SPEED_M_S, MOVER_TRACK_GATE_M, Mover, OCCLUSION_MARGIN_M, PREDICTION_SPACING_M,

@@ -3,8 +3,9 @@
 //! An actor reads the newest frame each decision; [`gasnav_sac::Policy`] caches the per-frame
 //! CNN features of the last `history` frames (the first frame of an episode fills the whole
 //! history, as the replay buffer does) and recomputes the short LSTM over them. An ensemble
-//! ([`SacPolicy::ensemble`]) runs every member on the same frame and acts on the mean of their
-//! action probabilities.
+//! ([`SacPolicy::ensemble`]) runs every member on the same frame and acts on their votes combined
+//! by an [`EnsembleVote`]: the mean of their action probabilities (the default), or their
+//! product (renormalised), where any member that rules an action out holds it back.
 
 use crate::error::{Result, TaskError};
 use crate::policy::{Policy, PolicyInput, first_then_index_order};
@@ -12,7 +13,59 @@ use gasnav_sac::{ActionSelection, Network, NetworkConfig, ObservationSpec, selec
 use gasnav_sim::Action;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use std::fmt;
 use std::path::Path;
+use std::str::FromStr;
+
+/// How an ensemble's members' action probabilities combine into the one it acts on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum EnsembleVote {
+    /// The element-wise mean of the members' probabilities (a mixture of experts): an action
+    /// most members like wins even when one member gives it almost nothing.
+    #[default]
+    Mean,
+    /// The product of the members' probabilities, renormalised (a product of experts: the
+    /// softmax of the mean log-probability). An action that one member gives almost nothing
+    /// is held back whatever the others give it. Each probability is floored at
+    /// [`f32::MIN_POSITIVE`] first, so an underflowed softmax is a very strong vote against,
+    /// not an undefined one.
+    Product,
+}
+
+impl EnsembleVote {
+    /// Every rule, in the order [`fmt::Display`] and [`FromStr`] list them.
+    pub const ALL: [Self; 2] = [Self::Mean, Self::Product];
+
+    /// The rule's name on the command line and in files.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Self::Mean => "mean",
+            Self::Product => "product",
+        }
+    }
+}
+
+impl fmt::Display for EnsembleVote {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for EnsembleVote {
+    type Err = TaskError;
+
+    fn from_str(s: &str) -> Result<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|v| v.name() == s)
+            .ok_or_else(|| TaskError::InvalidConfig {
+                field: "ensemble.vote",
+                reason: format!("unknown vote `{s}` (mean, product)"),
+            })
+    }
+}
 
 /// A gasnav-sac actor network, or an ensemble of actors, driving the robot.
 #[derive(Debug, Clone)]
@@ -20,10 +73,11 @@ pub struct SacPolicy {
     name: String,
     /// One actor, or the members of an ensemble, in the order given.
     members: Vec<gasnav_sac::Policy>,
-    /// The members' mean action probabilities at the latest decision.
-    mean: Vec<f32>,
-    /// Scratch for the mean's `f64` sums (no allocation per decision).
+    /// The members' combined action probabilities at the latest decision.
+    combined: Vec<f32>,
+    /// Scratch for the combination's `f64` sums (no allocation per decision).
     sums: Vec<f64>,
+    vote: EnsembleVote,
     selection: ActionSelection,
     rng: ChaCha8Rng,
 }
@@ -45,9 +99,10 @@ impl SacPolicy {
     ) -> Self {
         Self {
             name: name.to_owned(),
-            mean: vec![0.0; outputs],
+            combined: vec![0.0; outputs],
             sums: vec![0.0; outputs],
             members: actors.into_iter().map(gasnav_sac::Policy::new).collect(),
+            vote: EnsembleVote::Mean,
             selection,
             rng: ChaCha8Rng::seed_from_u64(0),
         }
@@ -55,9 +110,10 @@ impl SacPolicy {
 
     /// An ensemble: every member reads the same frame and the policy acts on the element-wise
     /// mean of their action probabilities (summed in `f64` in the order given, so the result
-    /// does not depend on anything but the members and their order). `selection` picks the
-    /// argmax of the mean or draws from it; [`Policy::rank`] orders the rest by it. An ensemble
-    /// of one actor acts exactly as [`SacPolicy::new`] does.
+    /// does not depend on anything but the members and their order; [`SacPolicy::with_vote`]
+    /// picks another rule). `selection` picks the argmax of the combination or draws from it;
+    /// [`Policy::rank`] orders the rest by it. An ensemble of one actor acts exactly as
+    /// [`SacPolicy::new`] does.
     ///
     /// # Errors
     /// [`TaskError::InvalidConfig`] (`ensemble.members`) for no actors, or for actors that read
@@ -100,14 +156,28 @@ impl SacPolicy {
         Ok(Self::new(name, actor, selection))
     }
 
+    /// The policy with its members' votes combined by `vote` (an ensemble of one acts on its
+    /// actor's probabilities whatever the rule, up to rounding).
+    #[must_use]
+    pub const fn with_vote(mut self, vote: EnsembleVote) -> Self {
+        self.vote = vote;
+        self
+    }
+
+    /// How the members' votes combine.
+    #[must_use]
+    pub const fn vote(&self) -> EnsembleVote {
+        self.vote
+    }
+
     /// How many actors vote (1 for a single actor).
     #[must_use]
     pub fn members(&self) -> usize {
         self.members.len()
     }
 
-    /// Feeds the frame to every member and stores the mean of their probabilities.
-    fn update_mean(&mut self, frame: &[f32], first: bool) -> Result<()> {
+    /// Feeds the frame to every member and stores their probabilities combined by the vote.
+    fn update_combined(&mut self, frame: &[f32], first: bool) -> Result<()> {
         self.sums.fill(0.0);
         for member in &mut self.members {
             let probs = if first {
@@ -115,15 +185,49 @@ impl SacPolicy {
             } else {
                 member.observe(frame)?
             };
-            for (s, &p) in self.sums.iter_mut().zip(probs) {
-                *s += f64::from(p);
+            self.vote.add(&mut self.sums, probs);
+        }
+        self.vote
+            .finish(&mut self.sums, self.members.len(), &mut self.combined);
+        Ok(())
+    }
+}
+
+impl EnsembleVote {
+    /// Adds one member's `probs` to the running `sums` (in `f64`, in member order).
+    fn add(self, sums: &mut [f64], probs: &[f32]) {
+        for (s, &p) in sums.iter_mut().zip(probs) {
+            *s += match self {
+                Self::Mean => f64::from(p),
+                // `f32::max` returns the floor for a NaN probability too.
+                Self::Product => f64::from(p.max(f32::MIN_POSITIVE)).ln(),
+            };
+        }
+    }
+
+    /// Turns the `sums` of `members` members into the combined probabilities (`sums` is
+    /// scratch afterwards).
+    fn finish(self, sums: &mut [f64], members: usize, combined: &mut [f32]) {
+        let n = members as f64;
+        match self {
+            Self::Mean => {
+                for (c, &s) in combined.iter_mut().zip(sums.iter()) {
+                    *c = (s / n) as f32;
+                }
+            }
+            Self::Product => {
+                // softmax(mean log p), shifted by the largest sum so that the largest term is
+                // exp(0) = 1: nothing overflows and the total is at least 1.
+                let top = sums.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                for s in sums.iter_mut() {
+                    *s = ((*s - top) / n).exp();
+                }
+                let total: f64 = sums.iter().sum();
+                for (c, &s) in combined.iter_mut().zip(sums.iter()) {
+                    *c = (s / total) as f32;
+                }
             }
         }
-        let n = self.members.len() as f64;
-        for (m, &s) in self.mean.iter_mut().zip(&self.sums) {
-            *m = (s / n) as f32;
-        }
-        Ok(())
     }
 }
 
@@ -152,15 +256,15 @@ impl Policy for SacPolicy {
     }
 
     /// The chosen action (argmax or draw, as [`Policy::act`]), then the others by falling
-    /// probability (lower index first on ties); for an ensemble, the mean probability.
+    /// probability (lower index first on ties); for an ensemble, the combined probability.
     fn rank(&mut self, input: &PolicyInput<'_>) -> Result<[Action; Action::COUNT]> {
-        self.update_mean(input.frame, input.info.step == 0)?;
-        let i = select_action(&self.mean, self.selection, &mut self.rng);
+        self.update_combined(input.frame, input.info.step == 0)?;
+        let i = select_action(&self.combined, self.selection, &mut self.rng);
         let first = Action::from_index(i).ok_or_else(|| TaskError::Policy {
             policy: self.name.clone(),
-            reason: format!("actor has {} outputs, chose {i}", self.mean.len()),
+            reason: format!("actor has {} outputs, chose {i}", self.combined.len()),
         })?;
-        Ok(by_probability_after(first, &self.mean))
+        Ok(by_probability_after(first, &self.combined))
     }
 }
 
@@ -226,8 +330,8 @@ mod tests {
         let mut differs = false;
         for (k, f) in frames(5).iter().enumerate() {
             let first = k == 0;
-            pair.update_mean(f, first).unwrap();
-            one.update_mean(f, first).unwrap();
+            pair.update_combined(f, first).unwrap();
+            one.update_combined(f, first).unwrap();
             let want_a = if first { pa.reset(f) } else { pa.observe(f) }
                 .unwrap()
                 .to_vec();
@@ -235,8 +339,8 @@ mod tests {
                 .unwrap()
                 .to_vec();
             // An ensemble of one is its actor, bit for bit.
-            assert_eq!(one.mean, want_a, "step {k}");
-            for ((m, x), y) in pair.mean.iter().zip(&want_a).zip(&want_b) {
+            assert_eq!(one.combined, want_a, "step {k}");
+            for ((m, x), y) in pair.combined.iter().zip(&want_a).zip(&want_b) {
                 let want = ((f64::from(*x) + f64::from(*y)) / 2.0) as f32;
                 assert_eq!(m.to_bits(), want.to_bits(), "step {k}");
             }
@@ -246,6 +350,103 @@ mod tests {
             differs,
             "the two members never disagreed: the test proves nothing"
         );
+    }
+
+    /// `members`' probabilities combined by `vote`.
+    fn combine(vote: EnsembleVote, members: &[[f32; 4]]) -> Vec<f32> {
+        let mut sums = vec![0.0; 4];
+        for probs in members {
+            vote.add(&mut sums, probs);
+        }
+        let mut combined = vec![0.0; 4];
+        vote.finish(&mut sums, members.len(), &mut combined);
+        combined
+    }
+
+    fn argmax(probs: &[f32]) -> usize {
+        select_action(
+            probs,
+            ActionSelection::Greedy,
+            &mut ChaCha8Rng::seed_from_u64(0),
+        )
+    }
+
+    #[test]
+    fn a_product_vote_holds_back_what_one_member_rules_out() {
+        // Two members like action 0; the third all but rules it out.
+        let members = [
+            [0.60, 0.30, 0.05, 0.05],
+            [0.60, 0.30, 0.05, 0.05],
+            [0.001, 0.30, 0.349, 0.35],
+        ];
+        let mean = combine(EnsembleVote::Mean, &members);
+        let product = combine(EnsembleVote::Product, &members);
+        assert_eq!(argmax(&mean), 0, "{mean:?}");
+        assert_eq!(argmax(&product), 1, "{product:?}");
+        // The product is the renormalised geometric mean, computed here independently.
+        let geometric: Vec<f64> = (0..4)
+            .map(|a| {
+                members
+                    .iter()
+                    .map(|m| f64::from(m[a]))
+                    .product::<f64>()
+                    .cbrt()
+            })
+            .collect();
+        let total: f64 = geometric.iter().sum();
+        for (p, g) in product.iter().zip(&geometric) {
+            approx::assert_relative_eq!(f64::from(*p), g / total, max_relative = 1e-6);
+        }
+        approx::assert_relative_eq!(product.iter().sum::<f32>(), 1.0, max_relative = 1e-6);
+    }
+
+    #[test]
+    fn a_product_vote_survives_zero_and_nan_probabilities() {
+        // A softmax that underflowed to 0 (or went NaN) is the strongest vote against.
+        let members = [[0.0, 0.5, 0.5, 0.0], [0.9, f32::NAN, 0.1, 0.0]];
+        let product = combine(EnsembleVote::Product, &members);
+        assert!(product.iter().all(|p| p.is_finite()), "{product:?}");
+        assert_eq!(argmax(&product), 2, "{product:?}");
+        // Every member ruling every action out leaves them all equal, not undefined.
+        let none = combine(EnsembleVote::Product, &[[0.0; 4], [0.0; 4]]);
+        assert_eq!(none, vec![0.25; 4]);
+    }
+
+    #[test]
+    fn an_ensemble_of_one_acts_on_its_actor_under_either_vote() {
+        let a = actor(5, 4, 1);
+        let mut pa = gasnav_sac::Policy::new(a.clone());
+        let mut one = SacPolicy::ensemble("one", vec![a], ActionSelection::Greedy)
+            .unwrap()
+            .with_vote(EnsembleVote::Product);
+        assert_eq!(one.vote(), EnsembleVote::Product);
+        for (k, f) in frames(5).iter().enumerate() {
+            let first = k == 0;
+            one.update_combined(f, first).unwrap();
+            let want = if first { pa.reset(f) } else { pa.observe(f) }.unwrap();
+            for (c, w) in one.combined.iter().zip(want) {
+                approx::assert_relative_eq!(*c, *w, max_relative = 1e-5);
+            }
+        }
+    }
+
+    #[test]
+    fn votes_parse_by_name_and_refuse_others() {
+        for vote in EnsembleVote::ALL {
+            assert_eq!(vote.to_string().parse::<EnsembleVote>().unwrap(), vote);
+        }
+        let err = "median".parse::<EnsembleVote>().unwrap_err();
+        assert!(
+            matches!(
+                err,
+                TaskError::InvalidConfig {
+                    field: "ensemble.vote",
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        assert_eq!(EnsembleVote::default(), EnsembleVote::Mean);
     }
 
     #[test]
