@@ -34,7 +34,7 @@ pub enum EnsembleVote {
 }
 
 impl EnsembleVote {
-    /// Every rule, in the order [`fmt::Display`] and [`FromStr`] list them.
+    /// Every rule, as [`FromStr`] accepts them by [`EnsembleVote::name`].
     pub const ALL: [Self; 2] = [Self::Mean, Self::Product];
 
     /// The rule's name on the command line and in files.
@@ -43,6 +43,42 @@ impl EnsembleVote {
         match self {
             Self::Mean => "mean",
             Self::Product => "product",
+        }
+    }
+
+    /// Adds one member's `probs` to the running `sums` (in `f64`, in member order).
+    fn add(self, sums: &mut [f64], probs: &[f32]) {
+        for (s, &p) in sums.iter_mut().zip(probs) {
+            *s += match self {
+                Self::Mean => f64::from(p),
+                // `f32::max` returns the floor for a NaN probability too.
+                Self::Product => f64::from(p.max(f32::MIN_POSITIVE)).ln(),
+            };
+        }
+    }
+
+    /// Turns the `sums` of `members` members into the combined probabilities (`sums` is
+    /// scratch afterwards).
+    fn finish(self, sums: &mut [f64], members: usize, combined: &mut [f32]) {
+        let n = members as f64;
+        match self {
+            Self::Mean => {
+                for (c, &s) in combined.iter_mut().zip(sums.iter()) {
+                    *c = (s / n) as f32;
+                }
+            }
+            Self::Product => {
+                // softmax(mean log p), shifted by the largest sum so that the largest term is
+                // exp(0) = 1: nothing overflows and the total is at least 1.
+                let top = sums.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                for s in sums.iter_mut() {
+                    *s = ((*s - top) / n).exp();
+                }
+                let total: f64 = sums.iter().sum();
+                for (c, &s) in combined.iter_mut().zip(sums.iter()) {
+                    *c = (s / total) as f32;
+                }
+            }
         }
     }
 }
@@ -77,6 +113,7 @@ pub struct SacPolicy {
     combined: Vec<f32>,
     /// Scratch for the combination's `f64` sums (no allocation per decision).
     sums: Vec<f64>,
+    /// How the members' probabilities combine.
     vote: EnsembleVote,
     selection: ActionSelection,
     rng: ChaCha8Rng,
@@ -190,44 +227,6 @@ impl SacPolicy {
         self.vote
             .finish(&mut self.sums, self.members.len(), &mut self.combined);
         Ok(())
-    }
-}
-
-impl EnsembleVote {
-    /// Adds one member's `probs` to the running `sums` (in `f64`, in member order).
-    fn add(self, sums: &mut [f64], probs: &[f32]) {
-        for (s, &p) in sums.iter_mut().zip(probs) {
-            *s += match self {
-                Self::Mean => f64::from(p),
-                // `f32::max` returns the floor for a NaN probability too.
-                Self::Product => f64::from(p.max(f32::MIN_POSITIVE)).ln(),
-            };
-        }
-    }
-
-    /// Turns the `sums` of `members` members into the combined probabilities (`sums` is
-    /// scratch afterwards).
-    fn finish(self, sums: &mut [f64], members: usize, combined: &mut [f32]) {
-        let n = members as f64;
-        match self {
-            Self::Mean => {
-                for (c, &s) in combined.iter_mut().zip(sums.iter()) {
-                    *c = (s / n) as f32;
-                }
-            }
-            Self::Product => {
-                // softmax(mean log p), shifted by the largest sum so that the largest term is
-                // exp(0) = 1: nothing overflows and the total is at least 1.
-                let top = sums.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                for s in sums.iter_mut() {
-                    *s = ((*s - top) / n).exp();
-                }
-                let total: f64 = sums.iter().sum();
-                for (c, &s) in combined.iter_mut().zip(sums.iter()) {
-                    *c = (s / total) as f32;
-                }
-            }
-        }
     }
 }
 
