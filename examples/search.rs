@@ -15,7 +15,8 @@ use clap::Parser;
 use gasnav::expert::{ExpertConfig, GfoaConfig, GradientConfig};
 use gasnav::record::{Episode, RecordConfig, RecordWriter, TrajectoryPlotStyle, plot_trajectory};
 use gasnav::task::{
-    GasSearchEnv, SHIPPED_PATH_INFLATION_M, TaskConfig, evaluation_seed, preset_config, run_episode,
+    EnsembleVote, GasSearchEnv, SHIPPED_PATH_INFLATION_M, TaskConfig, evaluation_seed,
+    preset_config, run_episode,
 };
 use std::path::PathBuf;
 
@@ -171,8 +172,13 @@ fn main() -> Result<()> {
         common::selection(args.sample_actions),
         args.vote.vote(),
     )?;
+    // Only the methods that run a trained policy have a checkpoint here.
+    let vote = checkpoint
+        .as_deref()
+        .map(|dir| common::ensemble_vote(dir, args.vote.vote()))
+        .transpose()?;
     common::say!(
-        "method: {method}{}; preset: {}; guidance: {:?}{}{}",
+        "method: {method}{}; preset: {}; guidance: {:?}{}{}{}",
         match (common::base_method(&args.method), &checkpoint) {
             ("auto", Some(dir)) => format!(
                 " ({} trained policy {} behind the safety shield; `--method sac --checkpoint \
@@ -203,6 +209,10 @@ fn main() -> Result<()> {
             )
         } else {
             String::new()
+        },
+        match vote {
+            Some(v) if v != EnsembleVote::default() => format!("; ensemble vote: {v}"),
+            _ => String::new(),
         },
     );
 

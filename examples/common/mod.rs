@@ -113,6 +113,15 @@ pub(crate) fn deployment_expert(dir: &Path) -> Result<Option<ExpertConfig>> {
     Ok(ensemble_file(dir)?.and_then(|f| f.expert))
 }
 
+/// How the actors of the policy directory `dir` combine their votes: `given` (the command
+/// line's), else its [`ENSEMBLE_FILE`]'s `vote`, else their mean.
+pub(crate) fn ensemble_vote(dir: &Path, given: Option<EnsembleVote>) -> Result<EnsembleVote> {
+    Ok(match given {
+        Some(vote) => vote,
+        None => ensemble_file(dir)?.and_then(|f| f.vote).unwrap_or_default(),
+    })
+}
+
 /// The actor directories the policy directory `dir` stands for: the members its
 /// [`ENSEMBLE_FILE`] names, in order, or `dir` itself when it has none. Every member must be an
 /// actor directory (no nested ensembles).
@@ -595,10 +604,7 @@ fn make_base_policy(
                         .with_context(|| format!("loading {}", path.display()))
                 })
                 .collect::<Result<Vec<_>>>()?;
-            let vote = match vote {
-                Some(v) => v,
-                None => ensemble_file(dir)?.and_then(|f| f.vote).unwrap_or_default(),
-            };
+            let vote = ensemble_vote(dir, vote)?;
             Box::new(SacPolicy::ensemble(method, actors, selection)?.with_vote(vote))
         }
         other => bail!(
