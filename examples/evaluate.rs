@@ -184,6 +184,7 @@ fn main() -> Result<()> {
     };
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
+    common::write_command_line(&args.out)?;
 
     let total = (presets.len() * methods.len()) as u64 * u64::from(args.seeds);
     let bar = ProgressBar::new(total);

@@ -180,6 +180,7 @@ fn main() -> Result<()> {
     let unit = if listed { "candidate" } else { "episode" };
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating {}", args.out.display()))?;
+    common::write_command_line(&args.out)?;
 
     let run = EvaluationConfig {
         seeds: args.seeds,

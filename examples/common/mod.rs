@@ -157,6 +157,22 @@ pub(crate) fn shipped_policy() -> Option<PathBuf> {
     policy_if_present(shipped_policy_dir())
 }
 
+/// The file an output directory's command line is written to ([`write_command_line`]).
+pub(crate) const COMMAND_FILE: &str = "command.txt";
+
+/// Writes the command line this process was started with, quoted for a POSIX shell, to
+/// `dir`/[`COMMAND_FILE`], so that an output directory says how it was made. An argument that
+/// is not valid UTF-8 is written lossily (U+FFFD for each bad sequence).
+pub(crate) fn write_command_line(dir: &Path) -> Result<()> {
+    let args: Vec<String> = std::env::args_os()
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect();
+    let line = shlex::try_join(args.iter().map(String::as_str))
+        .context("quoting the command line (an argument holds a NUL byte)")?;
+    let path = dir.join(COMMAND_FILE);
+    std::fs::write(&path, line + "\n").with_context(|| format!("writing {}", path.display()))
+}
+
 /// `path` relative to the workspace root when it lies inside it (for messages).
 pub(crate) fn display_relative(path: &Path) -> String {
     path.strip_prefix(env!("CARGO_MANIFEST_DIR"))
