@@ -165,18 +165,18 @@ fn main() -> Result<()> {
             ),
         });
     }
-    let mut policy = common::make_policy(
-        &method,
-        &config,
-        checkpoint.as_deref(),
-        common::selection(args.sample_actions),
-        args.vote.vote(),
-    )?;
     // Only the methods that run a trained policy have a checkpoint here.
     let vote = checkpoint
         .as_deref()
         .map(|dir| common::ensemble_vote(dir, args.vote.vote()))
         .transpose()?;
+    let mut policy = common::make_policy(
+        &method,
+        &config,
+        checkpoint.as_deref(),
+        common::selection(args.sample_actions),
+        vote,
+    )?;
     common::say!(
         "method: {method}{}; preset: {}; guidance: {:?}{}{}{}",
         match (common::base_method(&args.method), &checkpoint) {

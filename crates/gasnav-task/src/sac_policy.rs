@@ -98,7 +98,10 @@ impl FromStr for EnsembleVote {
             .find(|v| v.name() == s)
             .ok_or_else(|| TaskError::InvalidConfig {
                 field: "ensemble.vote",
-                reason: format!("unknown vote `{s}` (mean, product)"),
+                reason: format!(
+                    "unknown vote `{s}` ({})",
+                    Self::ALL.map(Self::name).join(", ")
+                ),
             })
     }
 }
